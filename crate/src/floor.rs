@@ -1,0 +1,679 @@
+//! The floor: a friction field mu(x, y) and the exact Coulomb friction of a box on it.
+//!
+//! A top-down world has no normal force, so the box-floor friction is modelled here, not in
+//! rapier. A box of mass m and footprint X x Y presses on the floor with the uniform pressure
+//! p = m g / (X Y). A point r of the footprint moves with v(r) = v + w x r and feels the force
+//! density -mu(r) p v(r)/|v(r)|. This module integrates that density over the footprint in closed
+//! form, for any combined translation and rotation and for a footprint that straddles the band
+//! boundary:
+//!
+//! * the footprint is clipped by the boundary line into (at most two) convex polygons, each with
+//!   one mu;
+//! * for rotating motion every point turns about the instantaneous centre of rotation c, so the
+//!   force needs only `G(c) = integral (r - c)/|r - c| dA` and the torque and dissipation only
+//!   `Phi(c) = integral |r - c| dA`; both have closed forms per polygon edge (polar integration
+//!   over the triangle the edge spans with c);
+//! * for pure translation the force is -mu p A v/|v| per piece, and the torque comes from the
+//!   piece's first moment.
+//!
+//! No quadrature is involved: the result is exact to floating point (tests compare it with brute
+//! force quadrature). All maths here is f64 and uses `libm`, so that results are bit-identical on
+//! every platform.
+
+use serde::{Deserialize, Serialize};
+
+/// A 2D vector of f64, the working type of the friction maths.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct V2 {
+    /// x component.
+    pub x: f64,
+    /// y component.
+    pub y: f64,
+}
+
+impl V2 {
+    /// Builds a vector.
+    pub const fn new(x: f64, y: f64) -> Self {
+        Self { x, y }
+    }
+    /// Dot product.
+    pub fn dot(self, o: V2) -> f64 {
+        self.x * o.x + self.y * o.y
+    }
+    /// The z component of the 3D cross product.
+    pub fn cross(self, o: V2) -> f64 {
+        self.x * o.y - self.y * o.x
+    }
+    /// Euclidean length.
+    pub fn len(self) -> f64 {
+        libm::sqrt(self.dot(self))
+    }
+    /// The vector turned by +90 degrees (z x self).
+    pub fn perp(self) -> V2 {
+        V2::new(-self.y, self.x)
+    }
+    /// The vector turned by `angle` radians, given its cosine and sine.
+    pub fn rotated(self, c: f64, s: f64) -> V2 {
+        V2::new(c * self.x - s * self.y, s * self.x + c * self.y)
+    }
+}
+
+impl core::ops::Add for V2 {
+    type Output = V2;
+    fn add(self, o: V2) -> V2 {
+        V2::new(self.x + o.x, self.y + o.y)
+    }
+}
+impl core::ops::Sub for V2 {
+    type Output = V2;
+    fn sub(self, o: V2) -> V2 {
+        V2::new(self.x - o.x, self.y - o.y)
+    }
+}
+impl core::ops::Mul<f64> for V2 {
+    type Output = V2;
+    fn mul(self, k: f64) -> V2 {
+        V2::new(self.x * k, self.y * k)
+    }
+}
+impl core::ops::Neg for V2 {
+    type Output = V2;
+    fn neg(self) -> V2 {
+        V2::new(-self.x, -self.y)
+    }
+}
+
+/// The friction field: two bands meeting at the line y = `split_y` (a uniform floor has the same
+/// mu on both sides).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Floor {
+    /// Friction coefficient where y < split_y (default: 0.2, the slippery band).
+    pub mu_below: f64,
+    /// Friction coefficient where y >= split_y (default: 0.8, the rough band).
+    pub mu_above: f64,
+    /// The y of the boundary between the bands, in metres (default: 0.0).
+    #[serde(default)]
+    pub split_y: f64,
+}
+
+impl Floor {
+    /// A floor with one mu everywhere.
+    pub const fn uniform(mu: f64) -> Self {
+        Self {
+            mu_below: mu,
+            mu_above: mu,
+            split_y: 0.0,
+        }
+    }
+
+    /// The paper's two-band floor: mu 0.2 for y < 0 and 0.8 for y > 0.
+    pub const fn two_band() -> Self {
+        Self {
+            mu_below: 0.2,
+            mu_above: 0.8,
+            split_y: 0.0,
+        }
+    }
+
+    /// mu at a point.
+    pub fn mu_at(&self, p: V2) -> f64 {
+        if p.y < self.split_y {
+            self.mu_below
+        } else {
+            self.mu_above
+        }
+    }
+
+    /// Is the point on the low-friction side (y below the split)?
+    pub fn is_low_band(&self, p: V2) -> bool {
+        p.y < self.split_y
+    }
+
+    /// The pieces of a footprint, one per band it touches, with their mu. The polygons are
+    /// given relative to the footprint's centre (world orientation).
+    pub fn pieces(&self, fp: &Footprint) -> Pieces {
+        let corners = fp.corners_rel();
+        let mut out = Pieces::default();
+        if self.mu_below == self.mu_above {
+            out.push(Polygon::from_slice(&corners), self.mu_below);
+            return out;
+        }
+        // The boundary in coordinates relative to the centre.
+        let line = self.split_y - fp.centre.y;
+        let below = Polygon::from_slice(&corners).clip_y(line, true);
+        let above = Polygon::from_slice(&corners).clip_y(line, false);
+        if below.n >= 3 {
+            out.push(below, self.mu_below);
+        }
+        if above.n >= 3 {
+            out.push(above, self.mu_above);
+        }
+        out
+    }
+
+    /// The area-weighted mean mu under a footprint.
+    pub fn mean_mu(&self, fp: &Footprint) -> f64 {
+        let pieces = self.pieces(fp);
+        let (mut sum, mut area) = (0.0, 0.0);
+        for (poly, mu) in pieces.iter() {
+            let a = poly.area();
+            sum += mu * a;
+            area += a;
+        }
+        if area > 0.0 {
+            sum / area
+        } else {
+            self.mu_at(fp.centre)
+        }
+    }
+}
+
+/// A rectangular footprint on the floor: centre, orientation and half-extents.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footprint {
+    /// Centre in world coordinates (m).
+    pub centre: V2,
+    /// Orientation (rad).
+    pub angle: f64,
+    /// Half-extent along the box's own x axis (m).
+    pub half_x: f64,
+    /// Half-extent along the box's own y axis (m).
+    pub half_y: f64,
+}
+
+impl Footprint {
+    /// The four corners relative to the centre, counter-clockwise.
+    pub fn corners_rel(&self) -> [V2; 4] {
+        let (s, c) = (libm::sin(self.angle), libm::cos(self.angle));
+        let (a, b) = (self.half_x, self.half_y);
+        [
+            V2::new(-a, -b).rotated(c, s),
+            V2::new(a, -b).rotated(c, s),
+            V2::new(a, b).rotated(c, s),
+            V2::new(-a, b).rotated(c, s),
+        ]
+    }
+
+    /// Footprint area (m^2).
+    pub fn area(&self) -> f64 {
+        4.0 * self.half_x * self.half_y
+    }
+}
+
+/// Most vertices a convex quadrilateral clipped by one line can have.
+const MAX_VERTS: usize = 6;
+
+/// A small convex polygon (counter-clockwise), stored inline: no allocation.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Polygon {
+    v: [V2; MAX_VERTS],
+    n: usize,
+}
+
+impl Polygon {
+    /// A polygon from its counter-clockwise vertices (at most 6; extra ones are ignored).
+    pub fn from_slice(pts: &[V2]) -> Self {
+        let mut p = Polygon::default();
+        for &q in pts.iter().take(MAX_VERTS) {
+            p.v[p.n] = q;
+            p.n += 1;
+        }
+        p
+    }
+
+    /// The vertices.
+    pub fn vertices(&self) -> &[V2] {
+        &self.v[..self.n]
+    }
+
+    /// Keeps the part with y < line (`below`) or y >= line (Sutherland-Hodgman, one plane).
+    fn clip_y(&self, line: f64, below: bool) -> Polygon {
+        let inside = |p: V2| if below { p.y < line } else { p.y >= line };
+        let mut out = Polygon::default();
+        for i in 0..self.n {
+            let a = self.v[i];
+            let b = self.v[(i + 1) % self.n];
+            let (ia, ib) = (inside(a), inside(b));
+            if ia && out.n < MAX_VERTS {
+                out.v[out.n] = a;
+                out.n += 1;
+            }
+            if ia != ib && out.n < MAX_VERTS {
+                let t = (line - a.y) / (b.y - a.y);
+                out.v[out.n] = V2::new(a.x + t * (b.x - a.x), line);
+                out.n += 1;
+            }
+        }
+        out
+    }
+
+    /// Signed area (positive for counter-clockwise).
+    pub fn area(&self) -> f64 {
+        let mut s = 0.0;
+        for i in 0..self.n {
+            s += self.v[i].cross(self.v[(i + 1) % self.n]);
+        }
+        0.5 * s
+    }
+
+    /// First moment: integral of r dA (area times centroid).
+    pub fn first_moment(&self) -> V2 {
+        let mut m = V2::default();
+        for i in 0..self.n {
+            let (a, b) = (self.v[i], self.v[(i + 1) % self.n]);
+            let w = a.cross(b);
+            m = m + (a + b) * (w / 6.0);
+        }
+        m
+    }
+
+    /// `(Phi(c), G(c))`: the integrals of |r - c| and of (r - c)/|r - c| over the polygon.
+    ///
+    /// Each edge spans a signed triangle with c. With the edge's unit direction d, outward
+    /// normal n, signed distance h = (p - c).n and abscissa t = (p - c).d, the triangle gives
+    /// `h/6 [t |p| + h^2 asinh(t/|h|)]` to Phi and `h/2 [h n asinh(t/|h|) + d |p|]` to G,
+    /// evaluated between the edge's end points.
+    pub fn phi_and_grad(&self, c: V2) -> (f64, V2) {
+        let mut phi = 0.0;
+        let mut grad = V2::default();
+        for i in 0..self.n {
+            let p = self.v[i] - c;
+            let q = self.v[(i + 1) % self.n] - c;
+            let e = q - p;
+            let len = e.len();
+            if len == 0.0 {
+                continue;
+            }
+            let d = e * (1.0 / len);
+            let n = V2::new(d.y, -d.x);
+            let h = p.dot(n);
+            let ah = h.abs();
+            // A triangle of (relative) height below 1e-12 contributes nothing measurable.
+            if ah <= 1e-12 * len {
+                continue;
+            }
+            let (t1, t2) = (p.dot(d), q.dot(d));
+            let (lp, lq) = (p.len(), q.len());
+            let dasinh = libm::asinh(t2 / ah) - libm::asinh(t1 / ah);
+            phi += h / 6.0 * (t2 * lq - t1 * lp + h * h * dasinh);
+            grad = grad + (n * (h * dasinh) + d * (lq - lp)) * (h / 2.0);
+        }
+        (phi, grad)
+    }
+}
+
+/// Up to two polygons with their mu (a footprint on one band, or split across the boundary).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Pieces {
+    polys: [Polygon; 2],
+    mus: [f64; 2],
+    n: usize,
+}
+
+impl Pieces {
+    fn push(&mut self, p: Polygon, mu: f64) {
+        if self.n < 2 {
+            self.polys[self.n] = p;
+            self.mus[self.n] = mu;
+            self.n += 1;
+        }
+    }
+    /// The pieces with their mu.
+    pub fn iter(&self) -> impl Iterator<Item = (&Polygon, f64)> {
+        self.polys[..self.n]
+            .iter()
+            .zip(self.mus[..self.n].iter().copied())
+    }
+}
+
+/// The friction wrench on a box and the power it dissipates, for one velocity.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Wrench {
+    /// Friction force (N), world frame.
+    pub force: V2,
+    /// Friction torque about the box centre (N m).
+    pub torque: f64,
+    /// Dissipated power: integral of mu p |v(r)| dA (W); equals -(force.v + torque w).
+    pub power: f64,
+}
+
+/// The Coulomb friction of a footprint pressing with `pressure` (Pa) on `floor`, for the centre
+/// velocity `v` (m/s) and angular velocity `w` (rad/s).
+///
+/// A velocity of zero gives a zero wrench (the static case is the job of [`project_velocity`]).
+pub fn friction_wrench(floor: &Floor, fp: &Footprint, pressure: f64, v: V2, w: f64) -> Wrench {
+    let pieces = floor.pieces(fp);
+    wrench_of_pieces(&pieces, fp, pressure, v, w)
+}
+
+fn wrench_of_pieces(pieces: &Pieces, fp: &Footprint, pressure: f64, v: V2, w: f64) -> Wrench {
+    let speed = v.len();
+    let reach = libm::sqrt(fp.half_x * fp.half_x + fp.half_y * fp.half_y);
+    if speed == 0.0 && w == 0.0 {
+        return Wrench::default();
+    }
+    // Far instantaneous centre (|c| > 1e6 half-diagonals): translation to 1e-6 relative.
+    if w == 0.0 || speed > 1e6 * reach * w.abs() {
+        let dir = v * (1.0 / speed);
+        let mut out = Wrench::default();
+        for (poly, mu) in pieces.iter() {
+            let k = mu * pressure;
+            out.force = out.force - dir * (k * poly.area());
+            out.torque -= k * poly.first_moment().cross(dir);
+            out.power += k * poly.area() * speed;
+        }
+        return out;
+    }
+    let c = v.perp() * (1.0 / w);
+    let s = if w > 0.0 { 1.0 } else { -1.0 };
+    let mut out = Wrench::default();
+    for (poly, mu) in pieces.iter() {
+        let k = mu * pressure;
+        let (phi, g) = poly.phi_and_grad(c);
+        out.force = out.force - g.perp() * (s * k);
+        out.torque -= s * k * (phi + c.dot(g));
+        out.power += w.abs() * k * phi;
+    }
+    out
+}
+
+/// The outcome of one implicit friction step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Projected {
+    /// Centre velocity after friction (m/s).
+    pub v: V2,
+    /// Angular velocity after friction (rad/s).
+    pub w: f64,
+    /// Friction work dissipated in the step (J): power at the new velocity times dt.
+    pub work: f64,
+    /// Support evaluations the solver used (a measure of its effort).
+    pub iterations: u32,
+}
+
+/// Applies box-floor friction for one substep of length `dt`, implicitly (backward Euler):
+/// the new velocity u minimises `1/2 |u - u0|_M^2 + dt D(u)`, with D the dissipated power and
+/// M = diag(m, m, j). Friction therefore never reverses a velocity within a step, and a body whose
+/// velocity change `u0` is within the friction limit (static friction) stops exactly.
+///
+/// In the mass-scaled coordinates z = M^(1/2) u the solution is `z0 - proj_K(z0)`, with K the
+/// set of friction impulses; K is known through its support points (the wrench for a given
+/// direction), and the projection is found by Frank-Wolfe iterations with exact line search.
+#[allow(clippy::too_many_arguments)]
+pub fn project_velocity(
+    floor: &Floor,
+    fp: &Footprint,
+    mass: f64,
+    inertia: f64,
+    v0: V2,
+    w0: f64,
+    dt: f64,
+) -> Projected {
+    if v0 == V2::default() && w0 == 0.0 {
+        return Projected::default();
+    }
+    let pressure = mass * GRAVITY / fp.area();
+    let pieces = floor.pieces(fp);
+    let (sm, sj) = (libm::sqrt(mass), libm::sqrt(inertia));
+    let z0 = [v0.x * sm, v0.y * sm, w0 * sj];
+    let mut iterations = 0u32;
+    // Support point of K in the direction z (an impulse, in scaled coordinates).
+    let mut support = |z: [f64; 3]| {
+        iterations += 1;
+        let wr = wrench_of_pieces(
+            &pieces,
+            fp,
+            pressure,
+            V2::new(z[0] / sm, z[1] / sm),
+            z[2] / sj,
+        );
+        [
+            -wr.force.x * dt / sm,
+            -wr.force.y * dt / sm,
+            -wr.torque * dt / sj,
+        ]
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let scale = dot(z0, z0);
+    let mut k = support(z0);
+    for _ in 0..MAX_FW_ITERATIONS {
+        let r = sub(z0, k);
+        if dot(r, r) <= STOP_TOLERANCE * scale {
+            break;
+        }
+        let a = support(r);
+        let d = sub(a, k);
+        let gap = dot(r, d);
+        if gap <= GAP_TOLERANCE * scale {
+            break;
+        }
+        let gamma = (gap / dot(d, d)).clamp(0.0, 1.0);
+        k = [
+            k[0] + gamma * d[0],
+            k[1] + gamma * d[1],
+            k[2] + gamma * d[2],
+        ];
+    }
+    let r = sub(z0, k);
+    if dot(r, r) <= STOP_TOLERANCE * scale {
+        return Projected {
+            iterations,
+            ..Projected::default()
+        };
+    }
+    let (v, w) = (V2::new(r[0] / sm, r[1] / sm), r[2] / sj);
+    let work = wrench_of_pieces(&pieces, fp, pressure, v, w).power * dt;
+    Projected {
+        v,
+        w,
+        work,
+        iterations,
+    }
+}
+
+/// Gravity (m/s^2), openvrooms' value.
+pub const GRAVITY: f64 = 9.8;
+/// Frank-Wolfe iteration cap of [`project_velocity`].
+const MAX_FW_ITERATIONS: usize = 40;
+/// A remaining velocity below 1e-6 of the incoming one (in kinetic-energy norm) is rest.
+const STOP_TOLERANCE: f64 = 1e-12;
+/// Frank-Wolfe duality gap, relative to the incoming kinetic energy, at which to stop.
+const GAP_TOLERANCE: f64 = 1e-13;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Brute-force midpoint quadrature of the friction wrench over the footprint.
+    fn quadrature(floor: &Floor, fp: &Footprint, p: f64, v: V2, w: f64, n: usize) -> Wrench {
+        let (s, c) = (libm::sin(fp.angle), libm::cos(fp.angle));
+        let (hx, hy) = (2.0 * fp.half_x / n as f64, 2.0 * fp.half_y / n as f64);
+        let da = hx * hy;
+        let mut out = Wrench::default();
+        for i in 0..n {
+            for j in 0..n {
+                let local = V2::new(
+                    -fp.half_x + (i as f64 + 0.5) * hx,
+                    -fp.half_y + (j as f64 + 0.5) * hy,
+                );
+                let r = local.rotated(c, s);
+                let vr = v + r.perp() * w;
+                let sp = vr.len();
+                if sp == 0.0 {
+                    continue;
+                }
+                let mu = floor.mu_at(fp.centre + r);
+                let f = vr * (-mu * p * da / sp);
+                out.force = out.force + f;
+                out.torque += r.cross(f);
+                out.power += mu * p * da * sp;
+            }
+        }
+        out
+    }
+
+    fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {
+        (a - b).abs() <= rel * a.abs().max(b.abs()) + abs
+    }
+
+    #[test]
+    fn closed_form_wrench_matches_quadrature_for_combined_motion_and_straddling() {
+        let floor = Floor::two_band();
+        let cases = [
+            (V2::new(0.0, -0.05), 0.3, V2::new(0.4, 0.1), 0.0),
+            (V2::new(0.1, 0.02), 0.7, V2::new(0.2, -0.3), 1.1),
+            (V2::new(-0.3, 0.3), -1.2, V2::new(0.0, 0.0), -0.8),
+            (V2::new(0.0, 0.1), 0.0, V2::new(0.05, 0.01), 3.0),
+            (V2::new(0.5, -0.4), 2.0, V2::new(-0.5, 0.2), 0.2),
+        ];
+        for (centre, angle, v, w) in cases {
+            let fp = Footprint {
+                centre,
+                angle,
+                half_x: 0.25,
+                half_y: 0.45,
+            };
+            let p = 50.0 * GRAVITY / fp.area();
+            let exact = friction_wrench(&floor, &fp, p, v, w);
+            let quad = quadrature(&floor, &fp, p, v, w, 600);
+            let scale = 0.5 * 50.0 * GRAVITY;
+            assert!(
+                close(exact.force.x, quad.force.x, 2e-3, 2e-3 * scale),
+                "{exact:?} vs {quad:?}"
+            );
+            assert!(
+                close(exact.force.y, quad.force.y, 2e-3, 2e-3 * scale),
+                "{exact:?} vs {quad:?}"
+            );
+            assert!(
+                close(exact.torque, quad.torque, 2e-3, 2e-3 * scale * 0.5),
+                "{exact:?} vs {quad:?}"
+            );
+            assert!(
+                close(exact.power, quad.power, 2e-3, 1e-6),
+                "{exact:?} vs {quad:?}"
+            );
+            // Dissipation identity: power = -(F.v + tau w).
+            let p2 = -(exact.force.dot(v) + exact.torque * w);
+            assert!(
+                close(exact.power, p2, 1e-9, 1e-9),
+                "{} vs {}",
+                exact.power,
+                p2
+            );
+        }
+    }
+
+    #[test]
+    fn pure_translation_and_pure_spin_have_the_textbook_wrench() {
+        let floor = Floor::uniform(0.5);
+        let fp = Footprint {
+            centre: V2::new(0.3, 0.2),
+            angle: 0.4,
+            half_x: 0.2265,
+            half_y: 0.2265,
+        };
+        let m = 10.0;
+        let p = m * GRAVITY / fp.area();
+        let t = friction_wrench(&floor, &fp, p, V2::new(0.3, -0.4), 0.0);
+        assert!(close(t.force.len(), 0.5 * m * GRAVITY, 1e-12, 0.0));
+        assert!(t.torque.abs() < 1e-9);
+        let s = friction_wrench(&floor, &fp, p, V2::default(), 2.0);
+        assert!(s.force.len() < 1e-9, "{s:?}");
+        let lever = crate::cost::lever_integral(0.453, 0.453);
+        assert!(
+            close(-s.torque, 0.5 * p * lever, 1e-9, 0.0),
+            "{} vs {}",
+            -s.torque,
+            0.5 * p * lever
+        );
+    }
+
+    #[test]
+    fn clipping_splits_area_between_bands() {
+        let floor = Floor::two_band();
+        let fp = Footprint {
+            centre: V2::new(0.0, 0.1),
+            angle: 0.0,
+            half_x: 0.2,
+            half_y: 0.2,
+        };
+        let pieces = floor.pieces(&fp);
+        let areas: Vec<(f64, f64)> = pieces.iter().map(|(p, mu)| (p.area(), mu)).collect();
+        assert_eq!(areas.len(), 2);
+        assert!(close(areas[0].0, 0.4 * 0.1, 1e-12, 0.0) && areas[0].1 == 0.2);
+        assert!(close(areas[1].0, 0.4 * 0.3, 1e-12, 0.0) && areas[1].1 == 0.8);
+        assert!(close(
+            floor.mean_mu(&fp),
+            (0.2 * 0.1 + 0.8 * 0.3) / 0.4,
+            1e-12,
+            0.0
+        ));
+    }
+
+    #[test]
+    fn static_impulse_within_the_limit_stops_the_box_exactly() {
+        let floor = Floor::uniform(0.5);
+        let fp = Footprint {
+            centre: V2::default(),
+            angle: 0.3,
+            half_x: 0.2265,
+            half_y: 0.4835,
+        };
+        let (m, dt) = (50.0, 0.01);
+        let j = m * (0.453f64.powi(2) + 0.967f64.powi(2)) / 12.0;
+        // A velocity change from a force of 0.9 mu m g, off the centre line (a wrench): rest.
+        let dv = 0.9 * 0.5 * GRAVITY * dt;
+        let out = project_velocity(&floor, &fp, m, j, V2::new(dv * 0.6, dv * 0.8), 0.0, dt);
+        assert_eq!(
+            (out.v, out.w, out.work),
+            (V2::default(), 0.0, 0.0),
+            "{out:?}"
+        );
+        // And above the limit it moves, losing exactly mu g dt of speed.
+        let v0 = 1.0;
+        let out = project_velocity(&floor, &fp, m, j, V2::new(v0, 0.0), 0.0, dt);
+        assert!(
+            close(out.v.x, v0 - 0.5 * GRAVITY * dt, 1e-9, 0.0),
+            "{out:?}"
+        );
+        assert!(out.v.y.abs() < 1e-12 && out.w.abs() < 1e-12);
+    }
+
+    #[test]
+    fn projection_never_gains_energy_and_never_reverses() {
+        let floor = Floor::two_band();
+        let mut seed = 0x1234_5678_u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for _ in 0..2000 {
+            let fp = Footprint {
+                centre: V2::new(rnd(), rnd() * 0.5),
+                angle: rnd() * 3.0,
+                half_x: 0.1 + 0.4 * rnd().abs(),
+                half_y: 0.1 + 0.4 * rnd().abs(),
+            };
+            let (m, dt) = (10.0, 0.01);
+            let j = m * (4.0 * fp.half_x * fp.half_x + 4.0 * fp.half_y * fp.half_y) / 12.0;
+            let v0 = V2::new(rnd(), rnd()) * 0.3;
+            let w0 = rnd() * 2.0;
+            let out = project_velocity(&floor, &fp, m, j, v0, w0, dt);
+            let ke0 = 0.5 * m * v0.dot(v0) + 0.5 * j * w0 * w0;
+            let ke1 = 0.5 * m * out.v.dot(out.v) + 0.5 * j * out.w * out.w;
+            assert!(ke1 <= ke0 * (1.0 + 1e-12), "{ke0} -> {ke1}");
+            // The friction impulse does negative work on the motion that remains.
+            let jv = (out.v - v0) * m;
+            let jw = (out.w - w0) * j;
+            assert!(
+                jv.dot(out.v) + jw * out.w <= 1e-12,
+                "friction pushed forward"
+            );
+            assert!(out.work >= 0.0 && out.work.is_finite());
+        }
+    }
+}

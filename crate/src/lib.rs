@@ -1,0 +1,25 @@
+//! pushwork: a planar rapier2d reduction of Song et al., "Learning to Rearrange with
+//! Physics-Inspired Risk Awareness": a two-wheeled robot pushes boxes across a floor with a
+//! friction field and pays for the physical work it spends.
+//!
+//! The modules, one concept each:
+//! * [`floor`]: the friction field and the exact Coulomb friction of a box footprint;
+//! * [`robot`]: differential drive, actions, wheel limits;
+//! * [`physics`]: the rapier world (every rapier call lives there);
+//! * [`cost`]: the paper's pushing energy and the normalisers of c(t) and c(tau);
+//! * [`tasks`]: the two tasks as validated data;
+//! * [`env`]: the Gymnasium-style env, episode recorder, vectorised env and rollout digest.
+
+pub mod cost;
+pub mod env;
+pub mod error;
+pub mod floor;
+pub mod physics;
+pub mod robot;
+pub mod tasks;
+
+pub use cost::{CostVariant, Normaliser};
+pub use env::{Env, EpisodeSummary, Info, Step, VecEnv};
+pub use error::Error;
+pub use robot::Action;
+pub use tasks::TaskConfig;

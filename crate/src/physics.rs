@@ -1,0 +1,481 @@
+//! The planar world in rapier2d: room walls, obstacles, the robot and the boxes, stepped with
+//! box-floor friction and the robot's drive. Every call into rapier lives in this module, so that
+//! an upgrade of rapier stays local.
+//!
+//! One substep:
+//! 1. the drive sets the robot's velocity from its command, within its motor limits;
+//! 2. rapier steps (contacts: robot-box, box-box, box-wall, robot-wall; gravity is zero);
+//! 3. for every box, floor friction is applied implicitly to the velocity rapier produced
+//!    ([`crate::floor::project_velocity`]), and the pose rapier integrated is moved by
+//!    `(u_new - u_rapier) dt`, so that the box moves with its post-friction velocity, as a
+//!    solver with the friction inside it would have moved it. A box whose contact impulse is
+//!    within its static-friction limit therefore keeps its pose exactly (no creep, no jitter).
+
+use rapier2d::parry::query::intersection_test;
+use rapier2d::parry::shape::{Ball, Cuboid};
+use rapier2d::prelude::*;
+
+use crate::floor::{self, Floor, Footprint, V2};
+use crate::robot::{self, RobotSpec};
+use crate::tasks::{Pose as TaskPose, TaskConfig};
+
+/// What a collider is, stored in its user data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Role {
+    Wall,
+    Obstacle,
+    Robot,
+    Box(usize),
+}
+
+impl Role {
+    fn encode(self) -> u128 {
+        match self {
+            Role::Wall => 1,
+            Role::Obstacle => 2,
+            Role::Robot => 3,
+            Role::Box(i) => 16 + i as u128,
+        }
+    }
+    fn decode(x: u128) -> Role {
+        match x {
+            1 => Role::Wall,
+            2 => Role::Obstacle,
+            3 => Role::Robot,
+            n => Role::Box((n - 16) as usize),
+        }
+    }
+}
+
+/// A contact closer than this (m) counts as touching.
+const TOUCH_DISTANCE: f32 = 2e-3;
+/// Wall thickness (m): far more than anything moves in a substep.
+const WALL_THICKNESS: f32 = 1.0;
+/// Coulomb friction of the contacts between bodies (robot-box, box-box, box-wall).
+const CONTACT_FRICTION: f32 = 0.5;
+
+struct BoxBody {
+    handle: RigidBodyHandle,
+    collider: ColliderHandle,
+    mass: f64,
+    inertia: f64,
+    half_x: f64,
+    half_y: f64,
+}
+
+/// Per-box results of one action step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BoxStep {
+    /// Exact friction work dissipated (J).
+    pub exact_work: f64,
+    /// Net rotation over the step (rad), unwrapped.
+    pub rotation: f64,
+    /// Did the robot touch this box in any substep?
+    pub pushed: bool,
+    /// Did this box touch a wall or obstacle?
+    pub hit_wall: bool,
+    /// Did this box touch another box?
+    pub hit_box: bool,
+}
+
+/// Results of one action step (several substeps).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepPhysics {
+    /// Work of the robot's wheels (J).
+    pub robot_work: f64,
+    /// Did the robot touch a wall or obstacle?
+    pub robot_hit: bool,
+    /// Largest number of friction solver iterations in a substep (diagnostic).
+    pub max_friction_iterations: u32,
+}
+
+/// The simulated world of one task.
+pub struct World {
+    world: PhysicsWorld,
+    floor: Floor,
+    robot_spec: RobotSpec,
+    robot: RigidBodyHandle,
+    robot_collider: ColliderHandle,
+    boxes: Vec<BoxBody>,
+    box_steps: Vec<BoxStep>,
+    dt: f64,
+}
+
+fn vec2(v: Vector) -> V2 {
+    V2::new(v.x as f64, v.y as f64)
+}
+fn vecf(v: V2) -> Vector {
+    Vector::new(v.x as f32, v.y as f32)
+}
+
+fn add_walls(world: &mut PhysicsWorld, cfg: &TaskConfig) {
+    let r = &cfg.room;
+    let (w, h) = ((r.x_max - r.x_min) as f32, (r.y_max - r.y_min) as f32);
+    let (cx, cy) = (
+        0.5 * (r.x_min + r.x_max) as f32,
+        0.5 * (r.y_min + r.y_max) as f32,
+    );
+    let t = WALL_THICKNESS;
+    let walls = [
+        (cx, r.y_min as f32 - 0.5 * t, 0.5 * w + t, 0.5 * t),
+        (cx, r.y_max as f32 + 0.5 * t, 0.5 * w + t, 0.5 * t),
+        (r.x_min as f32 - 0.5 * t, cy, 0.5 * t, 0.5 * h + t),
+        (r.x_max as f32 + 0.5 * t, cy, 0.5 * t, 0.5 * h + t),
+    ];
+    for (x, y, hx, hy) in walls {
+        let c = ColliderBuilder::cuboid(hx, hy)
+            .translation(Vector::new(x, y))
+            .friction(CONTACT_FRICTION)
+            .user_data(Role::Wall.encode());
+        world.colliders.insert(c);
+    }
+    for o in &cfg.obstacles {
+        let c = ColliderBuilder::cuboid(0.5 * o.size_x as f32, 0.5 * o.size_y as f32)
+            .position(Pose::new(
+                Vector::new(o.pose.x as f32, o.pose.y as f32),
+                o.pose.angle as f32,
+            ))
+            .friction(CONTACT_FRICTION)
+            .user_data(Role::Obstacle.encode());
+        world.colliders.insert(c);
+    }
+}
+
+impl World {
+    /// Builds the world of `cfg` with the given starts (one pose per box). `cfg` must be valid.
+    pub fn new(cfg: &TaskConfig, robot_start: &TaskPose, box_starts: &[TaskPose]) -> World {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = cfg.dt() as f32;
+        add_walls(&mut world, cfg);
+        let spec = cfg.robot;
+        let rb = RigidBodyBuilder::dynamic()
+            .translation(Vector::new(robot_start.x as f32, robot_start.y as f32))
+            .rotation(robot_start.angle as f32)
+            .can_sleep(false)
+            .ccd_enabled(true)
+            .build();
+        let robot = world.bodies.insert(rb);
+        let rc = ColliderBuilder::ball(spec.radius as f32)
+            .mass(spec.mass as f32)
+            .friction(CONTACT_FRICTION)
+            .user_data(Role::Robot.encode());
+        let robot_collider = world
+            .colliders
+            .insert_with_parent(rc, robot, &mut world.bodies);
+        let mut boxes = Vec::with_capacity(cfg.boxes.len());
+        for (i, (b, p)) in cfg.boxes.iter().zip(box_starts).enumerate() {
+            let body = RigidBodyBuilder::dynamic()
+                .translation(Vector::new(p.x as f32, p.y as f32))
+                .rotation(p.angle as f32)
+                .can_sleep(false)
+                .ccd_enabled(true)
+                .build();
+            let handle = world.bodies.insert(body);
+            let c = ColliderBuilder::cuboid(0.5 * b.size_x as f32, 0.5 * b.size_y as f32)
+                .mass(b.mass as f32)
+                .friction(CONTACT_FRICTION)
+                .user_data(Role::Box(i).encode());
+            let collider = world
+                .colliders
+                .insert_with_parent(c, handle, &mut world.bodies);
+            let inertia = world.bodies[handle]
+                .mass_properties()
+                .local_mprops
+                .principal_inertia() as f64;
+            boxes.push(BoxBody {
+                handle,
+                collider,
+                mass: b.mass,
+                inertia,
+                half_x: 0.5 * b.size_x,
+                half_y: 0.5 * b.size_y,
+            });
+        }
+        let n = boxes.len();
+        World {
+            world,
+            floor: cfg.floor,
+            robot_spec: spec,
+            robot,
+            robot_collider,
+            boxes,
+            box_steps: vec![BoxStep::default(); n],
+            dt: cfg.dt(),
+        }
+    }
+
+    /// Physics substep (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Number of boxes.
+    pub fn box_count(&self) -> usize {
+        self.boxes.len()
+    }
+
+    /// Robot pose `(centre, heading)`.
+    pub fn robot_pose(&self) -> (V2, f64) {
+        let b = &self.world.bodies[self.robot];
+        (vec2(b.translation()), b.rotation().angle() as f64)
+    }
+
+    /// Robot velocity `(centre velocity, turn rate)`.
+    pub fn robot_velocity(&self) -> (V2, f64) {
+        let b = &self.world.bodies[self.robot];
+        (vec2(b.linvel()), b.angvel() as f64)
+    }
+
+    /// Pose of box `i` `(centre, angle)`.
+    pub fn box_pose(&self, i: usize) -> (V2, f64) {
+        let b = &self.world.bodies[self.boxes[i].handle];
+        (vec2(b.translation()), b.rotation().angle() as f64)
+    }
+
+    /// The poses as f32 `[x, y, cos, sin]`, robot first then the boxes in `order`, into `out`.
+    pub fn write_poses(&self, order: &[usize], out: &mut [f32]) {
+        let mut put = |k: usize, b: &RigidBody| {
+            let t = b.translation();
+            let r = b.rotation();
+            out[4 * k..4 * k + 4].copy_from_slice(&[t.x, t.y, r.cos(), r.sin()]);
+        };
+        put(0, &self.world.bodies[self.robot]);
+        for (k, &i) in order.iter().enumerate() {
+            put(k + 1, &self.world.bodies[self.boxes[i].handle]);
+        }
+    }
+
+    /// Velocity of box `i` `(centre velocity, angular velocity)`.
+    pub fn box_velocity(&self, i: usize) -> (V2, f64) {
+        let b = &self.world.bodies[self.boxes[i].handle];
+        (vec2(b.linvel()), b.angvel() as f64)
+    }
+
+    /// Footprint of box `i` now.
+    pub fn footprint(&self, i: usize) -> Footprint {
+        let (centre, angle) = self.box_pose(i);
+        Footprint {
+            centre,
+            angle,
+            half_x: self.boxes[i].half_x,
+            half_y: self.boxes[i].half_y,
+        }
+    }
+
+    /// Mass and moment of inertia of box `i` as rapier holds them.
+    pub fn box_mass_properties(&self, i: usize) -> (f64, f64) {
+        let b = &self.world.bodies[self.boxes[i].handle];
+        (b.mass() as f64, self.boxes[i].inertia)
+    }
+
+    /// Sets the velocity of box `i` (tests and demos).
+    pub fn set_box_velocity(&mut self, i: usize, v: V2, w: f64) {
+        let b = &mut self.world.bodies[self.boxes[i].handle];
+        b.set_linvel(vecf(v), true);
+        b.set_angvel(w as f32, true);
+    }
+
+    /// Applies a constant external force (N) at the centre of box `i` until changed.
+    pub fn set_box_force(&mut self, i: usize, f: V2) {
+        let b = &mut self.world.bodies[self.boxes[i].handle];
+        b.reset_forces(true);
+        b.add_force(vecf(f), true);
+    }
+
+    /// Places the robot (tests): pose and zero velocity.
+    pub fn place_robot(&mut self, p: V2, heading: f64) {
+        let b = &mut self.world.bodies[self.robot];
+        b.set_position(Pose::new(vecf(p), heading as f32), true);
+        b.set_linvel(Vector::ZERO, true);
+        b.set_angvel(0.0, true);
+    }
+
+    /// Per-box results of the last [`World::step`].
+    pub fn box_steps(&self) -> &[BoxStep] {
+        &self.box_steps
+    }
+
+    /// Advances `substeps` substeps with the robot commanded to `(forward speed, turn rate)`.
+    pub fn step(&mut self, command: (f64, f64), substeps: u32) -> StepPhysics {
+        for s in self.box_steps.iter_mut() {
+            *s = BoxStep::default();
+        }
+        let mut out = StepPhysics::default();
+        for _ in 0..substeps {
+            self.substep(command, &mut out);
+        }
+        out
+    }
+
+    fn substep(&mut self, command: (f64, f64), out: &mut StepPhysics) {
+        let dt = self.dt;
+        {
+            let rb = &mut self.world.bodies[self.robot];
+            let heading = rb.rotation().angle() as f64;
+            let d = robot::drive(
+                &self.robot_spec,
+                heading,
+                vec2(rb.linvel()),
+                rb.angvel() as f64,
+                command,
+                dt,
+            );
+            rb.set_linvel(vecf(d.v), true);
+            rb.set_angvel(d.w as f32, true);
+            out.robot_work += d.work;
+        }
+        let before: [Rotation; crate::tasks::MAX_BOXES] =
+            core::array::from_fn(|i| match self.boxes.get(i) {
+                Some(b) => *self.world.bodies[b.handle].rotation(),
+                None => Rotation::identity(),
+            });
+        self.world.step();
+        for (i, bx) in self.boxes.iter().enumerate() {
+            let body = &mut self.world.bodies[bx.handle];
+            let (v0, w0) = (vec2(body.linvel()), body.angvel() as f64);
+            let fp = Footprint {
+                centre: vec2(body.translation()),
+                angle: body.rotation().angle() as f64,
+                half_x: bx.half_x,
+                half_y: bx.half_y,
+            };
+            let p = floor::project_velocity(&self.floor, &fp, bx.mass, bx.inertia, v0, w0, dt);
+            out.max_friction_iterations = out.max_friction_iterations.max(p.iterations);
+            if p.v != v0 || p.w != w0 {
+                let pos = *body.position();
+                let shift = vecf((p.v - v0) * dt);
+                let turn = Rotation::new(((p.w - w0) * dt) as f32);
+                body.set_position(
+                    Pose::from_parts(pos.translation + shift, turn * pos.rotation),
+                    true,
+                );
+                body.set_linvel(vecf(p.v), true);
+                body.set_angvel(p.w as f32, true);
+            }
+            let st = &mut self.box_steps[i];
+            st.exact_work += p.work;
+            st.rotation += (*body.rotation() * before[i].inverse()).angle() as f64;
+        }
+        // Contacts of this substep.
+        let np = &self.world.narrow_phase;
+        for pair in np.contact_pairs_with(self.robot_collider) {
+            if !touching(pair) {
+                continue;
+            }
+            match Role::decode(self.other_role(pair, self.robot_collider)) {
+                Role::Wall | Role::Obstacle => out.robot_hit = true,
+                Role::Box(i) => self.box_steps[i].pushed = true,
+                Role::Robot => {}
+            }
+        }
+        for (i, bx) in self.boxes.iter().enumerate() {
+            for pair in np.contact_pairs_with(bx.collider) {
+                if !touching(pair) {
+                    continue;
+                }
+                match Role::decode(self.other_role(pair, bx.collider)) {
+                    Role::Wall | Role::Obstacle => self.box_steps[i].hit_wall = true,
+                    Role::Box(_) => self.box_steps[i].hit_box = true,
+                    Role::Robot => {}
+                }
+            }
+        }
+    }
+
+    fn other_role(&self, pair: &ContactPair, me: ColliderHandle) -> u128 {
+        let other = if pair.collider1 == me {
+            pair.collider2
+        } else {
+            pair.collider1
+        };
+        self.world.colliders.get(other).map_or(0, |c| c.user_data)
+    }
+}
+
+fn touching(pair: &ContactPair) -> bool {
+    pair.find_deepest_contact()
+        .is_some_and(|(_, c)| c.dist <= TOUCH_DISTANCE)
+}
+
+/// A shape for overlap tests of start configurations.
+#[derive(Clone, Copy, Debug)]
+pub enum Shape2 {
+    /// A disc.
+    Disc {
+        /// Centre.
+        centre: V2,
+        /// Radius.
+        radius: f64,
+    },
+    /// A rectangle.
+    Rect {
+        /// Centre and orientation.
+        pose: TaskPose,
+        /// Half-extent along its x axis.
+        half_x: f64,
+        /// Half-extent along its y axis.
+        half_y: f64,
+    },
+}
+
+/// Do two shapes overlap?
+pub fn overlaps(a: &Shape2, b: &Shape2) -> bool {
+    fn parts(s: &Shape2) -> (Pose, Box<dyn rapier2d::parry::shape::Shape>) {
+        match *s {
+            Shape2::Disc { centre, radius } => (
+                Pose::new(vecf(centre), 0.0),
+                Box::new(Ball::new(radius as f32)),
+            ),
+            Shape2::Rect {
+                pose,
+                half_x,
+                half_y,
+            } => (
+                Pose::new(Vector::new(pose.x as f32, pose.y as f32), pose.angle as f32),
+                Box::new(Cuboid::new(Vector::new(half_x as f32, half_y as f32))),
+            ),
+        }
+    }
+    let (pa, sa) = parts(a);
+    let (pb, sb) = parts(b);
+    intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref())
+        .map(|r| r.intersecting)
+        .unwrap_or(true)
+}
+
+/// The same bodies in a bare rapier world, with no friction, drive or cost code: the baseline
+/// of the benchmark. The robot's velocity is set directly each substep.
+pub struct BareWorld {
+    world: PhysicsWorld,
+    robot: RigidBodyHandle,
+}
+
+impl BareWorld {
+    /// Builds the bare world of `cfg` at its first configuration.
+    pub fn new(cfg: &TaskConfig) -> BareWorld {
+        let (robot_start, box_starts) = match cfg.configuration(0) {
+            Ok(x) => x,
+            Err(_) => (cfg.robot_start, cfg.boxes.iter().map(|b| b.start).collect()),
+        };
+        let w = World::new(cfg, &robot_start, &box_starts);
+        BareWorld {
+            world: w.world,
+            robot: w.robot,
+        }
+    }
+
+    /// One rapier step with the robot moving at `(forward speed, turn rate)`.
+    pub fn substep(&mut self, command: (f64, f64)) {
+        let rb = &mut self.world.bodies[self.robot];
+        let h = rb.rotation().angle();
+        rb.set_linvel(Vector::new(h.cos(), h.sin()) * command.0 as f32, true);
+        rb.set_angvel(command.1 as f32, true);
+        self.world.step();
+    }
+
+    /// Is anything non-finite? (keeps the work observable)
+    pub fn robot_x(&self) -> f32 {
+        self.world.bodies[self.robot].translation().x
+    }
+}

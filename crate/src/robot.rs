@@ -1,0 +1,247 @@
+//! The robot: a Fetch-like disc with differential drive, its four actions, and the wheel
+//! controller that drives it within its motor limits.
+//!
+//! The robot is a dynamic rapier body. Every substep the drive computes the wheel forces that
+//! would bring the body to the commanded forward speed and turn rate, clamps them to the wheels'
+//! torque and power limits, and applies them; the wheels do not slip sideways. The robot therefore
+//! follows its command as Fetch under velocity control does, except where its motors cannot: it
+//! needs about 0.2 s to reach full speed, it pushes the 50 kg box on mu 0.5 (245 N) with most of
+//! its 289 N, and a wall stops it (a stalled wheel does no work). Its output energy is the
+//! wheels' mechanical work, the sum of |F v| dt over both wheels, as openvrooms sums
+//! |torque x angular velocity| dt over the wheel joints.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::floor::V2;
+
+/// The robot's four discrete actions (the paper's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Action {
+    /// `[v, v]`: both wheels forward.
+    Forward = 0,
+    /// Turn in place counter-clockwise: left wheel -v/2, right wheel +v/2.
+    TurnLeft = 1,
+    /// Turn in place clockwise: left wheel +v/2, right wheel -v/2.
+    TurnRight = 2,
+    /// `[0, 0]`: stop.
+    Stop = 3,
+}
+
+impl Action {
+    /// Number of actions.
+    pub const COUNT: usize = 4;
+    /// All actions, by index.
+    pub const ALL: [Action; 4] = [
+        Action::Forward,
+        Action::TurnLeft,
+        Action::TurnRight,
+        Action::Stop,
+    ];
+
+    /// The action of an index, or an error naming the index.
+    pub fn from_index(i: i64) -> Result<Self, Error> {
+        if (0..Self::COUNT as i64).contains(&i) {
+            Ok(Self::ALL[i as usize])
+        } else {
+            Err(Error::ActionOutOfRange {
+                action: i,
+                count: Self::COUNT,
+            })
+        }
+    }
+
+    /// Wheel speeds `(left, right)` as fractions of the action speed v.
+    pub fn wheel_fractions(self) -> (f64, f64) {
+        match self {
+            Action::Forward => (1.0, 1.0),
+            Action::TurnLeft => (-0.5, 0.5),
+            Action::TurnRight => (0.5, -0.5),
+            Action::Stop => (0.0, 0.0),
+        }
+    }
+}
+
+/// The robot's body and drive (defaults: Fetch, from its URDF and mechanical spec).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotSpec {
+    /// Footprint radius (m) (default: 0.25, openvrooms' body width 0.5).
+    pub radius: f64,
+    /// Mass (kg) (default: 113, the whole Fetch).
+    pub mass: f64,
+    /// Wheel radius (m) (default: 0.0613).
+    pub wheel_radius: f64,
+    /// Distance between the wheels (m) (default: 0.37476).
+    pub track: f64,
+    /// Wheel speed limit (rad/s) (default: 17.4).
+    pub wheel_limit: f64,
+    /// Action speed v as a fraction of the wheel limit (default: 0.5).
+    pub speed_fraction: f64,
+    /// Wheel torque limit (N m) (default: 8.85).
+    pub max_torque: f64,
+    /// Wheel power limit (W) (default: 120).
+    pub max_power: f64,
+}
+
+impl Default for RobotSpec {
+    fn default() -> Self {
+        Self {
+            radius: 0.25,
+            mass: 113.0,
+            wheel_radius: 0.0613,
+            track: 0.37476,
+            wheel_limit: 17.4,
+            speed_fraction: 0.5,
+            max_torque: 8.85,
+            max_power: 120.0,
+        }
+    }
+}
+
+impl RobotSpec {
+    /// Moment of inertia about the centre: a uniform disc (kg m^2).
+    pub fn inertia(&self) -> f64 {
+        0.5 * self.mass * self.radius * self.radius
+    }
+
+    /// Commanded `(forward speed m/s, turn rate rad/s)` of an action.
+    pub fn command(&self, action: Action) -> (f64, f64) {
+        let (l, r) = action.wheel_fractions();
+        let v = self.speed_fraction * self.wheel_limit * self.wheel_radius;
+        ((l + r) * 0.5 * v, (r - l) * v / self.track)
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), Error> {
+        let checks: [(&str, f64, f64, f64); 8] = [
+            ("robot.radius", self.radius, 0.05, 1.0),
+            ("robot.mass", self.mass, 1.0, 10_000.0),
+            ("robot.wheel_radius", self.wheel_radius, 0.005, 1.0),
+            ("robot.track", self.track, 0.01, 2.0 * self.radius.max(0.05)),
+            ("robot.wheel_limit", self.wheel_limit, 0.1, 1000.0),
+            ("robot.speed_fraction", self.speed_fraction, 0.01, 1.0),
+            ("robot.max_torque", self.max_torque, 0.01, 1e5),
+            ("robot.max_power", self.max_power, 0.01, 1e6),
+        ];
+        for (field, x, lo, hi) in checks {
+            crate::tasks::check_range(field, x, lo, hi)?;
+        }
+        let (v, _) = self.command(Action::Forward);
+        if v > 3.0 {
+            return Err(Error::invalid(
+                "robot.speed_fraction",
+                format!("gives {v:.2} m/s, above the 3 m/s this engine supports"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The state of the body that the drive reads, and what it commands.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DriveOutput {
+    /// New centre velocity (m/s).
+    pub v: V2,
+    /// New turn rate (rad/s).
+    pub w: f64,
+    /// The wheels' mechanical work in this substep, |F_l v_l| dt + |F_r v_r| dt (J).
+    pub work: f64,
+}
+
+/// One substep of the wheel controller: from the body's heading, velocity and turn rate, the
+/// velocity after the (limited) wheel forces act for `dt`, with the sideways velocity removed.
+pub fn drive(
+    spec: &RobotSpec,
+    heading: f64,
+    v: V2,
+    w: f64,
+    command: (f64, f64),
+    dt: f64,
+) -> DriveOutput {
+    let fwd = V2::new(libm::cos(heading), libm::sin(heading));
+    let vf = v.dot(fwd);
+    let (m, j) = (spec.mass, spec.inertia());
+    let half = 0.5 * spec.track;
+    // Forces that reach the command in one substep.
+    let f_sum = m * (command.0 - vf) / dt;
+    let torque = j * (command.1 - w) / dt;
+    let mut fl = 0.5 * f_sum - torque / spec.track;
+    let mut fr = 0.5 * f_sum + torque / spec.track;
+    // Wheel limits: torque, and power at the wheel's current ground speed.
+    let f_max = spec.max_torque / spec.wheel_radius;
+    let limit = |speed: f64| {
+        let s = speed.abs();
+        if s * f_max > spec.max_power {
+            spec.max_power / s
+        } else {
+            f_max
+        }
+    };
+    let (ll, lr) = (limit(vf - w * half), limit(vf + w * half));
+    let mut scale: f64 = 1.0;
+    if fl.abs() > ll {
+        scale = scale.min(ll / fl.abs());
+    }
+    if fr.abs() > lr {
+        scale = scale.min(lr / fr.abs());
+    }
+    fl *= scale;
+    fr *= scale;
+    let vf_new = vf + (fl + fr) * dt / m;
+    let w_new = w + (fr - fl) * half * dt / j;
+    let work =
+        (fl * (vf_new - w_new * half)).abs() * dt + (fr * (vf_new + w_new * half)).abs() * dt;
+    DriveOutput {
+        v: fwd * vf_new,
+        w: w_new,
+        work,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn actions_give_the_papers_speeds() {
+        let spec = RobotSpec::default();
+        let (v, w) = spec.command(Action::Forward);
+        assert!((v - 0.5 * 17.4 * 0.0613).abs() < 1e-12 && w == 0.0);
+        assert!((v - 0.533).abs() < 1e-3);
+        let (v, w) = spec.command(Action::TurnLeft);
+        assert!(v == 0.0 && (w - 1.4235).abs() < 1e-3, "{w}");
+        assert_eq!(spec.command(Action::TurnRight).1, -w);
+        assert_eq!(spec.command(Action::Stop), (0.0, 0.0));
+        assert!(Action::from_index(4).is_err() && Action::from_index(-1).is_err());
+    }
+
+    #[test]
+    fn drive_respects_the_torque_limit_and_kills_side_slip() {
+        let spec = RobotSpec::default();
+        let dt = 0.01;
+        let out = drive(
+            &spec,
+            0.0,
+            V2::new(0.0, 0.3),
+            0.0,
+            spec.command(Action::Forward),
+            dt,
+        );
+        // From rest: both wheels at the torque limit, 2 x 144.4 N on 113 kg.
+        let a = 2.0 * 8.85 / 0.0613 / 113.0;
+        assert!((out.v.x - a * dt).abs() < 1e-12, "{out:?}");
+        assert_eq!(out.v.y, 0.0);
+        // Reaching the command exactly once close enough.
+        let (v, _) = spec.command(Action::Forward);
+        let out = drive(&spec, 0.0, V2::new(v - 0.001, 0.0), 0.0, (v, 0.0), dt);
+        assert!((out.v.x - v).abs() < 1e-12);
+        let expected = 113.0 * 0.001 / dt * v * dt;
+        assert!(
+            (out.work - expected).abs() < 1e-9,
+            "{} vs {expected}",
+            out.work
+        );
+    }
+}
