@@ -64,18 +64,13 @@ impl CostVariant {
         Self::ALL
             .into_iter()
             .find(|v| v.name() == name)
-            .ok_or_else(|| Error::UnknownName {
-                what: "cost variant",
-                name: name.to_string(),
-            })
+            .ok_or_else(|| Error::UnknownName { what: "cost variant", name: name.to_string() })
     }
 
     /// The energy of a step that this variant charges.
     pub fn energy(self, e: &StepEnergy) -> f64 {
         match self {
-            CostVariant::None | CostVariant::PushingRunning | CostVariant::PushingFixed => {
-                e.pushing
-            }
+            CostVariant::None | CostVariant::PushingRunning | CostVariant::PushingFixed => e.pushing,
             CostVariant::RobotRunning => e.robot,
             CostVariant::ExactRunning => e.exact,
         }
@@ -127,12 +122,8 @@ impl RunningBounds {
     }
 
     fn validate(&self, field: &'static str) -> Result<(), Error> {
-        if self.count > 0 && !(self.min.is_finite() && self.max.is_finite() && self.min <= self.max)
-        {
-            return Err(Error::invalid(
-                field,
-                "bounds must be finite with min <= max",
-            ));
+        if self.count > 0 && !(self.min.is_finite() && self.max.is_finite() && self.min <= self.max) {
+            return Err(Error::invalid(field, "bounds must be finite with min <= max"));
         }
         Ok(())
     }
@@ -150,10 +141,7 @@ pub struct FixedBounds {
 
 impl Default for FixedBounds {
     fn default() -> Self {
-        Self {
-            step: 24.5,
-            episode: 9800.0,
-        }
+        Self { step: 24.5, episode: 9800.0 }
     }
 }
 
@@ -175,12 +163,7 @@ pub struct Normaliser {
 impl Normaliser {
     /// A fresh normaliser (no history).
     pub fn new(variant: CostVariant, fixed: FixedBounds) -> Self {
-        Self {
-            variant,
-            step: RunningBounds::default(),
-            episode: RunningBounds::default(),
-            fixed,
-        }
+        Self { variant, step: RunningBounds::default(), episode: RunningBounds::default(), fixed }
     }
 
     /// Checks a restored normaliser.
@@ -188,16 +171,10 @@ impl Normaliser {
         self.step.validate("normaliser.step")?;
         self.episode.validate("normaliser.episode")?;
         if !(self.fixed.step > 0.0 && self.fixed.step.is_finite()) {
-            return Err(Error::invalid(
-                "normaliser.fixed.step",
-                "must be finite and > 0",
-            ));
+            return Err(Error::invalid("normaliser.fixed.step", "must be finite and > 0"));
         }
         if !(self.fixed.episode > 0.0 && self.fixed.episode.is_finite()) {
-            return Err(Error::invalid(
-                "normaliser.fixed.episode",
-                "must be finite and > 0",
-            ));
+            return Err(Error::invalid("normaliser.fixed.episode", "must be finite and > 0"));
         }
         Ok(())
     }
@@ -252,9 +229,7 @@ mod tests {
     fn half_width_form(x: f64, y: f64) -> f64 {
         let (a, b) = (x / 2.0, y / 2.0);
         let d = libm::sqrt(a * a + b * b);
-        4.0 * (2.0 * a * b * d
-            + a.powi(3) * libm::log((b + d) / a)
-            + b.powi(3) * libm::log((a + d) / b))
+        4.0 * (2.0 * a * b * d + a.powi(3) * libm::log((b + d) / a) + b.powi(3) * libm::log((a + d) / b))
             / 6.0
     }
 
@@ -272,12 +247,7 @@ mod tests {
             let i = lever_integral(x, y);
             assert!((i - quad(x, y, 2000)).abs() / i < 1e-5, "{x} {y}");
             assert!((i - half_width_form(x, y)).abs() / i < 1e-12);
-            let fp = Footprint {
-                centre: V2::default(),
-                angle: 0.7,
-                half_x: x / 2.0,
-                half_y: y / 2.0,
-            };
+            let fp = Footprint { centre: V2::default(), angle: 0.7, half_x: x / 2.0, half_y: y / 2.0 };
             let (phi, g) = Polygon::from_slice(&fp.corners_rel()).phi_and_grad(V2::default());
             assert!((i - phi).abs() / i < 1e-12 && g.len() < 1e-12);
         }

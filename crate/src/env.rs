@@ -284,11 +284,7 @@ impl Env {
         if n.variant != self.normaliser.variant {
             return Err(Error::invalid(
                 "normaliser.variant",
-                format!(
-                    "is {} but the env uses {}",
-                    n.variant.name(),
-                    self.normaliser.variant.name()
-                ),
+                format!("is {} but the env uses {}", n.variant.name(), self.normaliser.variant.name()),
             ));
         }
         self.normaliser = n;
@@ -416,21 +412,14 @@ impl Env {
         let cfg = &self.cfg;
         let world = self.world.as_mut().expect("checked above");
         let n = world.box_count();
-        let mut start_fp = [Footprint {
-            centre: V2::default(),
-            angle: 0.0,
-            half_x: 0.0,
-            half_y: 0.0,
-        }; MAX_BOXES];
+        let mut start_fp =
+            [Footprint { centre: V2::default(), angle: 0.0, half_x: 0.0, half_y: 0.0 }; MAX_BOXES];
         for (i, fp) in start_fp.iter_mut().enumerate().take(n) {
             *fp = world.footprint(i);
         }
         let phys = world.step(cfg.robot.command(action), cfg.substeps);
         // Energies of the step.
-        let mut e = StepEnergy {
-            robot: phys.robot_work,
-            ..StepEnergy::default()
-        };
+        let mut e = StepEnergy { robot: phys.robot_work, ..StepEnergy::default() };
         let mut pushing = false;
         let mut box_collision = false;
         for i in 0..n {
@@ -479,9 +468,7 @@ impl Env {
             match cfg.reward {
                 RewardRule::StepCost { success, .. } => (success, RewardCase::Success),
                 RewardRule::EpisodeCost { success } => {
-                    let c = self
-                        .normaliser
-                        .episode_cost(variant.energy(&self.episode_energy));
+                    let c = self.normaliser.episode_cost(variant.energy(&self.episode_energy));
                     episode_cost = Some(c);
                     (success * (1.0 - c), RewardCase::Success)
                 }
@@ -535,14 +522,7 @@ impl Env {
             success,
             case,
         };
-        Ok(Step {
-            obs: &self.obs,
-            reward,
-            cost: step_cost,
-            terminated,
-            truncated,
-            info,
-        })
+        Ok(Step { obs: &self.obs, reward, cost: step_cost, terminated, truncated, info })
     }
 }
 
@@ -571,18 +551,11 @@ pub struct VecEnv {
 
 impl VecEnv {
     /// `n` envs of a task, seeded from `seed`.
-    pub fn new(
-        cfg: &TaskConfig,
-        variant: CostVariant,
-        n: usize,
-        seed: u64,
-    ) -> Result<VecEnv, Error> {
+    pub fn new(cfg: &TaskConfig, variant: CostVariant, n: usize, seed: u64) -> Result<VecEnv, Error> {
         if n == 0 || n > 4096 {
             return Err(Error::invalid("num_envs", "must be 1 to 4096"));
         }
-        let envs = (0..n)
-            .map(|_| Env::new(cfg.clone(), variant))
-            .collect::<Result<Vec<_>, _>>()?;
+        let envs = (0..n).map(|_| Env::new(cfg.clone(), variant)).collect::<Result<Vec<_>, _>>()?;
         let obs_size = envs[0].observation_size();
         let mut v = VecEnv {
             envs,
@@ -627,11 +600,7 @@ impl VecEnv {
     /// Steps every env with its action.
     pub fn step(&mut self, actions: &[i64]) -> Result<(), Error> {
         if actions.len() != self.envs.len() {
-            return Err(Error::Length {
-                what: "actions",
-                got: actions.len(),
-                expected: self.envs.len(),
-            });
+            return Err(Error::Length { what: "actions", got: actions.len(), expected: self.envs.len() });
         }
         for &a in actions {
             Action::from_index(a)?;
@@ -667,11 +636,7 @@ impl VecEnv {
     /// Restores the normalisers (one per env).
     pub fn set_normalisers(&mut self, ns: &[Normaliser]) -> Result<(), Error> {
         if ns.len() != self.envs.len() {
-            return Err(Error::Length {
-                what: "normalisers",
-                got: ns.len(),
-                expected: self.envs.len(),
-            });
+            return Err(Error::Length { what: "normalisers", got: ns.len(), expected: self.envs.len() });
         }
         for (e, n) in self.envs.iter_mut().zip(ns) {
             e.set_normaliser(*n)?;
@@ -683,12 +648,7 @@ impl VecEnv {
 /// The digest of a reproducible rollout: `steps` actions drawn from a xoshiro seeded with
 /// `seed`, episodes reset with successive seeds. Used by the golden-digest tests natively and in
 /// wasm.
-pub fn rollout_digest(
-    task: &str,
-    variant: CostVariant,
-    seed: u64,
-    steps: usize,
-) -> Result<u64, Error> {
+pub fn rollout_digest(task: &str, variant: CostVariant, seed: u64, steps: usize) -> Result<u64, Error> {
     let mut env = Env::named(task, variant)?;
     let mut rng = EnvRng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
     let mut digest = Fnv1a::default();

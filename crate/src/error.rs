@@ -59,9 +59,6 @@ pub enum Error {
 impl Error {
     /// An [`Error::InvalidConfig`] for `field`.
     pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
-        Error::InvalidConfig {
-            field: field.into(),
-            reason: reason.into(),
-        }
+        Error::InvalidConfig { field: field.into(), reason: reason.into() }
     }
 }

@@ -100,20 +100,12 @@ pub struct Floor {
 impl Floor {
     /// A floor with one mu everywhere.
     pub const fn uniform(mu: f64) -> Self {
-        Self {
-            mu_below: mu,
-            mu_above: mu,
-            split_y: 0.0,
-        }
+        Self { mu_below: mu, mu_above: mu, split_y: 0.0 }
     }
 
     /// The paper's two-band floor: mu 0.2 for y < 0 and 0.8 for y > 0.
     pub const fn two_band() -> Self {
-        Self {
-            mu_below: 0.2,
-            mu_above: 0.8,
-            split_y: 0.0,
-        }
+        Self { mu_below: 0.2, mu_above: 0.8, split_y: 0.0 }
     }
 
     /// mu at a point.
@@ -321,9 +313,7 @@ impl Pieces {
     }
     /// The pieces with their mu.
     pub fn iter(&self) -> impl Iterator<Item = (&Polygon, f64)> {
-        self.polys[..self.n]
-            .iter()
-            .zip(self.mus[..self.n].iter().copied())
+        self.polys[..self.n].iter().zip(self.mus[..self.n].iter().copied())
     }
 }
 
@@ -385,8 +375,6 @@ pub struct Projected {
     pub v: V2,
     /// Angular velocity after friction (rad/s).
     pub w: f64,
-    /// Friction work dissipated in the step (J): power at the new velocity times dt.
-    pub work: f64,
     /// Support evaluations the solver used (a measure of its effort).
     pub iterations: u32,
 }
@@ -420,18 +408,8 @@ pub fn project_velocity(
     // Support point of K in the direction z (an impulse, in scaled coordinates).
     let mut support = |z: [f64; 3]| {
         iterations += 1;
-        let wr = wrench_of_pieces(
-            &pieces,
-            fp,
-            pressure,
-            V2::new(z[0] / sm, z[1] / sm),
-            z[2] / sj,
-        );
-        [
-            -wr.force.x * dt / sm,
-            -wr.force.y * dt / sm,
-            -wr.torque * dt / sj,
-        ]
+        let wr = wrench_of_pieces(&pieces, fp, pressure, V2::new(z[0] / sm, z[1] / sm), z[2] / sj);
+        [-wr.force.x * dt / sm, -wr.force.y * dt / sm, -wr.torque * dt / sj]
     };
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
@@ -449,27 +427,13 @@ pub fn project_velocity(
             break;
         }
         let gamma = (gap / dot(d, d)).clamp(0.0, 1.0);
-        k = [
-            k[0] + gamma * d[0],
-            k[1] + gamma * d[1],
-            k[2] + gamma * d[2],
-        ];
+        k = [k[0] + gamma * d[0], k[1] + gamma * d[1], k[2] + gamma * d[2]];
     }
     let r = sub(z0, k);
     if dot(r, r) <= STOP_TOLERANCE * scale {
-        return Projected {
-            iterations,
-            ..Projected::default()
-        };
+        return Projected { iterations, ..Projected::default() };
     }
-    let (v, w) = (V2::new(r[0] / sm, r[1] / sm), r[2] / sj);
-    let work = wrench_of_pieces(&pieces, fp, pressure, v, w).power * dt;
-    Projected {
-        v,
-        w,
-        work,
-        iterations,
-    }
+    Projected { v: V2::new(r[0] / sm, r[1] / sm), w: r[2] / sj, iterations }
 }
 
 /// Gravity (m/s^2), openvrooms' value.
@@ -493,10 +457,7 @@ mod tests {
         let mut out = Wrench::default();
         for i in 0..n {
             for j in 0..n {
-                let local = V2::new(
-                    -fp.half_x + (i as f64 + 0.5) * hx,
-                    -fp.half_y + (j as f64 + 0.5) * hy,
-                );
+                let local = V2::new(-fp.half_x + (i as f64 + 0.5) * hx, -fp.half_y + (j as f64 + 0.5) * hy);
                 let r = local.rotated(c, s);
                 let vr = v + r.perp() * w;
                 let sp = vr.len();
@@ -528,52 +489,29 @@ mod tests {
             (V2::new(0.5, -0.4), 2.0, V2::new(-0.5, 0.2), 0.2),
         ];
         for (centre, angle, v, w) in cases {
-            let fp = Footprint {
-                centre,
-                angle,
-                half_x: 0.25,
-                half_y: 0.45,
-            };
+            let fp = Footprint { centre, angle, half_x: 0.25, half_y: 0.45 };
             let p = 50.0 * GRAVITY / fp.area();
             let exact = friction_wrench(&floor, &fp, p, v, w);
             let quad = quadrature(&floor, &fp, p, v, w, 600);
             let scale = 0.5 * 50.0 * GRAVITY;
-            assert!(
-                close(exact.force.x, quad.force.x, 2e-3, 2e-3 * scale),
-                "{exact:?} vs {quad:?}"
-            );
-            assert!(
-                close(exact.force.y, quad.force.y, 2e-3, 2e-3 * scale),
-                "{exact:?} vs {quad:?}"
-            );
-            assert!(
-                close(exact.torque, quad.torque, 2e-3, 2e-3 * scale * 0.5),
-                "{exact:?} vs {quad:?}"
-            );
-            assert!(
-                close(exact.power, quad.power, 2e-3, 1e-6),
-                "{exact:?} vs {quad:?}"
-            );
+            assert!(close(exact.force.x, quad.force.x, 2e-3, 2e-3 * scale), "{exact:?} vs {quad:?}");
+            assert!(close(exact.force.y, quad.force.y, 2e-3, 2e-3 * scale), "{exact:?} vs {quad:?}");
+            assert!(close(exact.torque, quad.torque, 2e-3, 2e-3 * scale * 0.5), "{exact:?} vs {quad:?}");
+            assert!(close(exact.power, quad.power, 2e-3, 1e-6), "{exact:?} vs {quad:?}");
+            // The paper's E(t) bounds it pointwise: |v + w x r| <= |v| + |w| |r|.
+            let bound =
+                |mu: f64| mu * p * (fp.area() * v.len() + w.abs() * crate::cost::lever_integral(0.5, 0.9));
+            assert!(exact.power <= bound(0.8) * (1.0 + 1e-12));
             // Dissipation identity: power = -(F.v + tau w).
             let p2 = -(exact.force.dot(v) + exact.torque * w);
-            assert!(
-                close(exact.power, p2, 1e-9, 1e-9),
-                "{} vs {}",
-                exact.power,
-                p2
-            );
+            assert!(close(exact.power, p2, 1e-9, 1e-9), "{} vs {}", exact.power, p2);
         }
     }
 
     #[test]
     fn pure_translation_and_pure_spin_have_the_textbook_wrench() {
         let floor = Floor::uniform(0.5);
-        let fp = Footprint {
-            centre: V2::new(0.3, 0.2),
-            angle: 0.4,
-            half_x: 0.2265,
-            half_y: 0.2265,
-        };
+        let fp = Footprint { centre: V2::new(0.3, 0.2), angle: 0.4, half_x: 0.2265, half_y: 0.2265 };
         let m = 10.0;
         let p = m * GRAVITY / fp.area();
         let t = friction_wrench(&floor, &fp, p, V2::new(0.3, -0.4), 0.0);
@@ -582,62 +520,35 @@ mod tests {
         let s = friction_wrench(&floor, &fp, p, V2::default(), 2.0);
         assert!(s.force.len() < 1e-9, "{s:?}");
         let lever = crate::cost::lever_integral(0.453, 0.453);
-        assert!(
-            close(-s.torque, 0.5 * p * lever, 1e-9, 0.0),
-            "{} vs {}",
-            -s.torque,
-            0.5 * p * lever
-        );
+        assert!(close(-s.torque, 0.5 * p * lever, 1e-9, 0.0), "{} vs {}", -s.torque, 0.5 * p * lever);
     }
 
     #[test]
     fn clipping_splits_area_between_bands() {
         let floor = Floor::two_band();
-        let fp = Footprint {
-            centre: V2::new(0.0, 0.1),
-            angle: 0.0,
-            half_x: 0.2,
-            half_y: 0.2,
-        };
+        let fp = Footprint { centre: V2::new(0.0, 0.1), angle: 0.0, half_x: 0.2, half_y: 0.2 };
         let pieces = floor.pieces(&fp);
         let areas: Vec<(f64, f64)> = pieces.iter().map(|(p, mu)| (p.area(), mu)).collect();
         assert_eq!(areas.len(), 2);
         assert!(close(areas[0].0, 0.4 * 0.1, 1e-12, 0.0) && areas[0].1 == 0.2);
         assert!(close(areas[1].0, 0.4 * 0.3, 1e-12, 0.0) && areas[1].1 == 0.8);
-        assert!(close(
-            floor.mean_mu(&fp),
-            (0.2 * 0.1 + 0.8 * 0.3) / 0.4,
-            1e-12,
-            0.0
-        ));
+        assert!(close(floor.mean_mu(&fp), (0.2 * 0.1 + 0.8 * 0.3) / 0.4, 1e-12, 0.0));
     }
 
     #[test]
     fn static_impulse_within_the_limit_stops_the_box_exactly() {
         let floor = Floor::uniform(0.5);
-        let fp = Footprint {
-            centre: V2::default(),
-            angle: 0.3,
-            half_x: 0.2265,
-            half_y: 0.4835,
-        };
+        let fp = Footprint { centre: V2::default(), angle: 0.3, half_x: 0.2265, half_y: 0.4835 };
         let (m, dt) = (50.0, 0.01);
         let j = m * (0.453f64.powi(2) + 0.967f64.powi(2)) / 12.0;
         // A velocity change from a force of 0.9 mu m g, off the centre line (a wrench): rest.
         let dv = 0.9 * 0.5 * GRAVITY * dt;
         let out = project_velocity(&floor, &fp, m, j, V2::new(dv * 0.6, dv * 0.8), 0.0, dt);
-        assert_eq!(
-            (out.v, out.w, out.work),
-            (V2::default(), 0.0, 0.0),
-            "{out:?}"
-        );
+        assert_eq!((out.v, out.w, out.work), (V2::default(), 0.0, 0.0), "{out:?}");
         // And above the limit it moves, losing exactly mu g dt of speed.
         let v0 = 1.0;
         let out = project_velocity(&floor, &fp, m, j, V2::new(v0, 0.0), 0.0, dt);
-        assert!(
-            close(out.v.x, v0 - 0.5 * GRAVITY * dt, 1e-9, 0.0),
-            "{out:?}"
-        );
+        assert!(close(out.v.x, v0 - 0.5 * GRAVITY * dt, 1e-9, 0.0), "{out:?}");
         assert!(out.v.y.abs() < 1e-12 && out.w.abs() < 1e-12);
     }
 
@@ -646,9 +557,7 @@ mod tests {
         let floor = Floor::two_band();
         let mut seed = 0x1234_5678_u64;
         let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         };
         for _ in 0..2000 {
@@ -669,11 +578,7 @@ mod tests {
             // The friction impulse does negative work on the motion that remains.
             let jv = (out.v - v0) * m;
             let jw = (out.w - w0) * j;
-            assert!(
-                jv.dot(out.v) + jw * out.w <= 1e-12,
-                "friction pushed forward"
-            );
-            assert!(out.work >= 0.0 && out.work.is_finite());
+            assert!(jv.dot(out.v) + jw * out.w <= 1e-12, "friction pushed forward");
         }
     }
 }

@@ -48,9 +48,11 @@ impl Role {
 }
 
 /// A contact closer than this (m) counts as touching.
-const TOUCH_DISTANCE: f32 = 2e-3;
+const TOUCH_DISTANCE: f32 = 0.0;
 /// Wall thickness (m): far more than anything moves in a substep.
 const WALL_THICKNESS: f32 = 1.0;
+/// PGS iterations of rapier's contact solver per physics step.
+const SOLVER_ITERATIONS: usize = 4;
 /// Coulomb friction of the contacts between bodies (robot-box, box-box, box-wall).
 const CONTACT_FRICTION: f32 = 0.5;
 
@@ -111,10 +113,7 @@ fn vecf(v: V2) -> Vector {
 fn add_walls(world: &mut PhysicsWorld, cfg: &TaskConfig) {
     let r = &cfg.room;
     let (w, h) = ((r.x_max - r.x_min) as f32, (r.y_max - r.y_min) as f32);
-    let (cx, cy) = (
-        0.5 * (r.x_min + r.x_max) as f32,
-        0.5 * (r.y_min + r.y_max) as f32,
-    );
+    let (cx, cy) = (0.5 * (r.x_min + r.x_max) as f32, 0.5 * (r.y_min + r.y_max) as f32);
     let t = WALL_THICKNESS;
     let walls = [
         (cx, r.y_min as f32 - 0.5 * t, 0.5 * w + t, 0.5 * t),
@@ -131,10 +130,7 @@ fn add_walls(world: &mut PhysicsWorld, cfg: &TaskConfig) {
     }
     for o in &cfg.obstacles {
         let c = ColliderBuilder::cuboid(0.5 * o.size_x as f32, 0.5 * o.size_y as f32)
-            .position(Pose::new(
-                Vector::new(o.pose.x as f32, o.pose.y as f32),
-                o.pose.angle as f32,
-            ))
+            .position(Pose::new(Vector::new(o.pose.x as f32, o.pose.y as f32), o.pose.angle as f32))
             .friction(CONTACT_FRICTION)
             .user_data(Role::Obstacle.encode());
         world.colliders.insert(c);
@@ -147,6 +143,11 @@ impl World {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters.dt = cfg.dt() as f32;
+        // One solver substep per physics step, so that rapier integrates a box's pose with the
+        // velocity it ends the step with (plus contact stabilisation): the friction correction of
+        // `substep` relies on it. Four PGS iterations inside keep the contacts as accurate.
+        world.integration_parameters.num_solver_iterations = 1;
+        world.integration_parameters.num_internal_pgs_iterations = SOLVER_ITERATIONS;
         add_walls(&mut world, cfg);
         let spec = cfg.robot;
         let rb = RigidBodyBuilder::dynamic()
@@ -160,9 +161,7 @@ impl World {
             .mass(spec.mass as f32)
             .friction(CONTACT_FRICTION)
             .user_data(Role::Robot.encode());
-        let robot_collider = world
-            .colliders
-            .insert_with_parent(rc, robot, &mut world.bodies);
+        let robot_collider = world.colliders.insert_with_parent(rc, robot, &mut world.bodies);
         let mut boxes = Vec::with_capacity(cfg.boxes.len());
         for (i, (b, p)) in cfg.boxes.iter().zip(box_starts).enumerate() {
             let body = RigidBodyBuilder::dynamic()
@@ -176,13 +175,8 @@ impl World {
                 .mass(b.mass as f32)
                 .friction(CONTACT_FRICTION)
                 .user_data(Role::Box(i).encode());
-            let collider = world
-                .colliders
-                .insert_with_parent(c, handle, &mut world.bodies);
-            let inertia = world.bodies[handle]
-                .mass_properties()
-                .local_mprops
-                .principal_inertia() as f64;
+            let collider = world.colliders.insert_with_parent(c, handle, &mut world.bodies);
+            let inertia = world.bodies[handle].mass_properties().local_mprops.principal_inertia() as f64;
             boxes.push(BoxBody {
                 handle,
                 collider,
@@ -255,12 +249,7 @@ impl World {
     /// Footprint of box `i` now.
     pub fn footprint(&self, i: usize) -> Footprint {
         let (centre, angle) = self.box_pose(i);
-        Footprint {
-            centre,
-            angle,
-            half_x: self.boxes[i].half_x,
-            half_y: self.boxes[i].half_y,
-        }
+        Footprint { centre, angle, half_x: self.boxes[i].half_x, half_y: self.boxes[i].half_y }
     }
 
     /// Mass and moment of inertia of box `i` as rapier holds them.
@@ -313,23 +302,20 @@ impl World {
         {
             let rb = &mut self.world.bodies[self.robot];
             let heading = rb.rotation().angle() as f64;
-            let d = robot::drive(
-                &self.robot_spec,
-                heading,
-                vec2(rb.linvel()),
-                rb.angvel() as f64,
-                command,
-                dt,
-            );
+            let d =
+                robot::drive(&self.robot_spec, heading, vec2(rb.linvel()), rb.angvel() as f64, command, dt);
             rb.set_linvel(vecf(d.v), true);
             rb.set_angvel(d.w as f32, true);
             out.robot_work += d.work;
         }
-        let before: [Rotation; crate::tasks::MAX_BOXES] =
-            core::array::from_fn(|i| match self.boxes.get(i) {
-                Some(b) => *self.world.bodies[b.handle].rotation(),
-                None => Rotation::identity(),
-            });
+        let before: [Rotation; crate::tasks::MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
+            Some(b) => *self.world.bodies[b.handle].rotation(),
+            None => Rotation::identity(),
+        });
+        let before_pos: [V2; crate::tasks::MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
+            Some(b) => vec2(self.world.bodies[b.handle].translation()),
+            None => V2::default(),
+        });
         self.world.step();
         for (i, bx) in self.boxes.iter().enumerate() {
             let body = &mut self.world.bodies[bx.handle];
@@ -346,16 +332,35 @@ impl World {
                 let pos = *body.position();
                 let shift = vecf((p.v - v0) * dt);
                 let turn = Rotation::new(((p.w - w0) * dt) as f32);
-                body.set_position(
-                    Pose::from_parts(pos.translation + shift, turn * pos.rotation),
-                    true,
-                );
+                body.set_position(Pose::from_parts(pos.translation + shift, turn * pos.rotation), true);
                 body.set_linvel(vecf(p.v), true);
                 body.set_angvel(p.w as f32, true);
             }
+            // The work of the substep is the friction power along the displacement the box
+            // actually made (rapier's contact stabilisation included), so that the work follows the
+            // box's path; D is homogeneous of degree 1, so D(displacement) is that work.
+            let turned = (*body.rotation() * before[i].inverse()).angle() as f64;
+            let moved = vec2(body.translation()) - before_pos[i];
+            let work = if moved == V2::default() && turned == 0.0 {
+                0.0
+            } else {
+                let mid = Footprint {
+                    centre: before_pos[i] + moved * 0.5,
+                    angle: before[i].angle() as f64 + 0.5 * turned,
+                    ..fp
+                };
+                floor::friction_wrench(
+                    &self.floor,
+                    &mid,
+                    bx.mass * floor::GRAVITY / mid.area(),
+                    moved,
+                    turned,
+                )
+                .power
+            };
             let st = &mut self.box_steps[i];
-            st.exact_work += p.work;
-            st.rotation += (*body.rotation() * before[i].inverse()).angle() as f64;
+            st.exact_work += work;
+            st.rotation += turned;
         }
         // Contacts of this substep.
         let np = &self.world.narrow_phase;
@@ -384,18 +389,16 @@ impl World {
     }
 
     fn other_role(&self, pair: &ContactPair, me: ColliderHandle) -> u128 {
-        let other = if pair.collider1 == me {
-            pair.collider2
-        } else {
-            pair.collider1
-        };
+        let other = if pair.collider1 == me { pair.collider2 } else { pair.collider1 };
         self.world.colliders.get(other).map_or(0, |c| c.user_data)
     }
 }
 
+/// Did the pair exchange a force in the last solve, or does it overlap? (The contact distance
+/// alone is measured before the solve moves the bodies, so a push at speed can read as a gap.)
 fn touching(pair: &ContactPair) -> bool {
-    pair.find_deepest_contact()
-        .is_some_and(|(_, c)| c.dist <= TOUCH_DISTANCE)
+    pair.total_impulse_magnitude() > 0.0
+        || pair.find_deepest_contact().is_some_and(|(_, c)| c.dist <= TOUCH_DISTANCE)
 }
 
 /// A shape for overlap tests of start configurations.
@@ -423,15 +426,10 @@ pub enum Shape2 {
 pub fn overlaps(a: &Shape2, b: &Shape2) -> bool {
     fn parts(s: &Shape2) -> (Pose, Box<dyn rapier2d::parry::shape::Shape>) {
         match *s {
-            Shape2::Disc { centre, radius } => (
-                Pose::new(vecf(centre), 0.0),
-                Box::new(Ball::new(radius as f32)),
-            ),
-            Shape2::Rect {
-                pose,
-                half_x,
-                half_y,
-            } => (
+            Shape2::Disc { centre, radius } => {
+                (Pose::new(vecf(centre), 0.0), Box::new(Ball::new(radius as f32)))
+            }
+            Shape2::Rect { pose, half_x, half_y } => (
                 Pose::new(Vector::new(pose.x as f32, pose.y as f32), pose.angle as f32),
                 Box::new(Cuboid::new(Vector::new(half_x as f32, half_y as f32))),
             ),
@@ -439,9 +437,7 @@ pub fn overlaps(a: &Shape2, b: &Shape2) -> bool {
     }
     let (pa, sa) = parts(a);
     let (pb, sb) = parts(b);
-    intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref())
-        .map(|r| r.intersecting)
-        .unwrap_or(true)
+    intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref()).map(|r| r.intersecting).unwrap_or(true)
 }
 
 /// The same bodies in a bare rapier world, with no friction, drive or cost code: the baseline
@@ -459,10 +455,7 @@ impl BareWorld {
             Err(_) => (cfg.robot_start, cfg.boxes.iter().map(|b| b.start).collect()),
         };
         let w = World::new(cfg, &robot_start, &box_starts);
-        BareWorld {
-            world: w.world,
-            robot: w.robot,
-        }
+        BareWorld { world: w.world, robot: w.robot }
     }
 
     /// One rapier step with the robot moving at `(forward speed, turn rate)`.

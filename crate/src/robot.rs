@@ -33,22 +33,14 @@ impl Action {
     /// Number of actions.
     pub const COUNT: usize = 4;
     /// All actions, by index.
-    pub const ALL: [Action; 4] = [
-        Action::Forward,
-        Action::TurnLeft,
-        Action::TurnRight,
-        Action::Stop,
-    ];
+    pub const ALL: [Action; 4] = [Action::Forward, Action::TurnLeft, Action::TurnRight, Action::Stop];
 
     /// The action of an index, or an error naming the index.
     pub fn from_index(i: i64) -> Result<Self, Error> {
         if (0..Self::COUNT as i64).contains(&i) {
             Ok(Self::ALL[i as usize])
         } else {
-            Err(Error::ActionOutOfRange {
-                action: i,
-                count: Self::COUNT,
-            })
+            Err(Error::ActionOutOfRange { action: i, count: Self::COUNT })
         }
     }
 
@@ -152,14 +144,7 @@ pub struct DriveOutput {
 
 /// One substep of the wheel controller: from the body's heading, velocity and turn rate, the
 /// velocity after the (limited) wheel forces act for `dt`, with the sideways velocity removed.
-pub fn drive(
-    spec: &RobotSpec,
-    heading: f64,
-    v: V2,
-    w: f64,
-    command: (f64, f64),
-    dt: f64,
-) -> DriveOutput {
+pub fn drive(spec: &RobotSpec, heading: f64, v: V2, w: f64, command: (f64, f64), dt: f64) -> DriveOutput {
     let fwd = V2::new(libm::cos(heading), libm::sin(heading));
     let vf = v.dot(fwd);
     let (m, j) = (spec.mass, spec.inertia());
@@ -191,13 +176,8 @@ pub fn drive(
     fr *= scale;
     let vf_new = vf + (fl + fr) * dt / m;
     let w_new = w + (fr - fl) * half * dt / j;
-    let work =
-        (fl * (vf_new - w_new * half)).abs() * dt + (fr * (vf_new + w_new * half)).abs() * dt;
-    DriveOutput {
-        v: fwd * vf_new,
-        w: w_new,
-        work,
-    }
+    let work = (fl * (vf_new - w_new * half)).abs() * dt + (fr * (vf_new + w_new * half)).abs() * dt;
+    DriveOutput { v: fwd * vf_new, w: w_new, work }
 }
 
 #[cfg(test)]
@@ -221,14 +201,7 @@ mod tests {
     fn drive_respects_the_torque_limit_and_kills_side_slip() {
         let spec = RobotSpec::default();
         let dt = 0.01;
-        let out = drive(
-            &spec,
-            0.0,
-            V2::new(0.0, 0.3),
-            0.0,
-            spec.command(Action::Forward),
-            dt,
-        );
+        let out = drive(&spec, 0.0, V2::new(0.0, 0.3), 0.0, spec.command(Action::Forward), dt);
         // From rest: both wheels at the torque limit, 2 x 144.4 N on 113 kg.
         let a = 2.0 * 8.85 / 0.0613 / 113.0;
         assert!((out.v.x - a * dt).abs() < 1e-12, "{out:?}");
@@ -238,10 +211,6 @@ mod tests {
         let out = drive(&spec, 0.0, V2::new(v - 0.001, 0.0), 0.0, (v, 0.0), dt);
         assert!((out.v.x - v).abs() < 1e-12);
         let expected = 113.0 * 0.001 / dt * v * dt;
-        assert!(
-            (out.work - expected).abs() < 1e-9,
-            "{} vs {expected}",
-            out.work
-        );
+        assert!((out.work - expected).abs() < 1e-9, "{} vs {expected}", out.work);
     }
 }

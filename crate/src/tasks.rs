@@ -177,12 +177,7 @@ pub struct TaskConfig {
 }
 
 /// The room of OpenRooms scene0420_01.
-pub const ROOM: Rect = Rect {
-    x_min: -3.418,
-    x_max: 3.533,
-    y_min: -2.803,
-    y_max: 2.722,
-};
+pub const ROOM: Rect = Rect { x_min: -3.418, x_max: 3.533, y_min: -2.803, y_max: 2.722 };
 
 impl TaskConfig {
     /// Variable friction pushing, with every default of FACTS.
@@ -192,36 +187,19 @@ impl TaskConfig {
             room: ROOM,
             floor: Floor::two_band(),
             robot: RobotSpec::default(),
-            robot_start: Pose {
-                x: -1.8,
-                y: -0.4,
-                angle: 0.0,
-            },
+            robot_start: Pose { x: -1.8, y: -0.4, angle: 0.0 },
             boxes: vec![BoxSpec {
                 mass: 10.0,
                 size_x: 0.4529,
                 size_y: 0.4529,
-                start: Pose {
-                    x: -1.2,
-                    y: -0.4,
-                    angle: 0.0,
-                },
+                start: Pose { x: -1.2, y: -0.4, angle: 0.0 },
             }],
             obstacles: vec![],
             layout: Layout::Fixed,
             goal: Goal::Region {
-                region: Rect {
-                    x_min: 1.2,
-                    x_max: ROOM.x_max,
-                    y_min: 0.4,
-                    y_max: ROOM.y_max,
-                },
+                region: Rect { x_min: 1.2, x_max: ROOM.x_max, y_min: 0.4, y_max: ROOM.y_max },
             },
-            reward: RewardRule::StepCost {
-                success: 10.0,
-                push: -0.5,
-                idle: -1.0,
-            },
+            reward: RewardRule::StepCost { success: 10.0, push: -0.5, idle: -1.0 },
             collision_reward: -10.0,
             max_collisions: 100,
             box_contacts_collide: false,
@@ -235,16 +213,8 @@ impl TaskConfig {
 
     /// Variable mass pushing, with every default of FACTS: the 8 configurations.
     pub fn mass() -> Self {
-        let b = |mass, y| BoxSpec {
-            mass,
-            size_x: 0.453,
-            size_y: 0.967,
-            start: Pose {
-                x: 0.7,
-                y,
-                angle: 0.0,
-            },
-        };
+        let b =
+            |mass, y| BoxSpec { mass, size_x: 0.453, size_y: 0.967, start: Pose { x: 0.7, y, angle: 0.0 } };
         Self {
             name: "mass".into(),
             floor: Floor::uniform(0.5),
@@ -269,10 +239,7 @@ impl TaskConfig {
         match name {
             "friction" => Ok(Self::friction()),
             "mass" => Ok(Self::mass()),
-            _ => Err(Error::UnknownName {
-                what: "task",
-                name: name.to_string(),
-            }),
+            _ => Err(Error::UnknownName { what: "task", name: name.to_string() }),
         }
     }
 
@@ -281,16 +248,11 @@ impl TaskConfig {
         if text.len() > MAX_CONFIG_BYTES {
             return Err(Error::Parse {
                 what: "task config",
-                message: format!(
-                    "{} bytes, above the limit of {MAX_CONFIG_BYTES}",
-                    text.len()
-                ),
+                message: format!("{} bytes, above the limit of {MAX_CONFIG_BYTES}", text.len()),
             });
         }
-        let cfg: TaskConfig = serde_json::from_str(text).map_err(|e| Error::Parse {
-            what: "task config",
-            message: e.to_string(),
-        })?;
+        let cfg: TaskConfig = serde_json::from_str(text)
+            .map_err(|e| Error::Parse { what: "task config", message: e.to_string() })?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -310,24 +272,14 @@ impl TaskConfig {
         let mut starts: Vec<Pose> = self.boxes.iter().map(|b| b.start).collect();
         if swap && starts.len() >= 2 {
             let (p0, p1) = (starts[0], starts[1]);
-            starts[0] = Pose {
-                angle: p0.angle,
-                ..p1
-            };
-            starts[1] = Pose {
-                angle: p1.angle,
-                ..p0
-            };
+            starts[0] = Pose { angle: p0.angle, ..p1 };
+            starts[1] = Pose { angle: p1.angle, ..p0 };
         }
         let o = self.robot_start;
         let (s, c) = (libm::sin(heading), libm::cos(heading));
         let turn = |p: Pose| {
             let r = (p.pos() - o.pos()).rotated(c, s) + o.pos();
-            Pose {
-                x: r.x,
-                y: r.y,
-                angle: p.angle + heading,
-            }
+            Pose { x: r.x, y: r.y, angle: p.angle + heading }
         };
         (turn(o), starts.into_iter().map(turn).collect())
     }
@@ -335,10 +287,9 @@ impl TaskConfig {
     /// The starts of configuration `index` of a turned layout.
     pub fn configuration(&self, index: usize) -> Result<(Pose, Vec<Pose>), Error> {
         match &self.layout {
-            Layout::Fixed if index == 0 => Ok((
-                self.robot_start,
-                self.boxes.iter().map(|b| b.start).collect(),
-            )),
+            Layout::Fixed if index == 0 => {
+                Ok((self.robot_start, self.boxes.iter().map(|b| b.start).collect()))
+            }
             Layout::Turned { headings } if index < 2 * headings.len() => {
                 Ok(self.turned_starts(headings[index / 2], index % 2 == 1))
             }
@@ -388,20 +339,14 @@ impl TaskConfig {
             check_pose(&format!("obstacles[{i}].pose"), &o.pose)?;
         }
         if self.obstacles.len() > MAX_OBSTACLES {
-            return Err(Error::invalid(
-                "obstacles",
-                format!("at most {MAX_OBSTACLES}"),
-            ));
+            return Err(Error::invalid("obstacles", format!("at most {MAX_OBSTACLES}")));
         }
         check_pose("robot_start", &self.robot_start)?;
         match &self.layout {
             Layout::Fixed | Layout::RandomTurn => {}
             Layout::Turned { headings } => {
                 if headings.is_empty() || headings.len() > 64 {
-                    return Err(Error::invalid(
-                        "layout.headings",
-                        "must hold 1 to 64 headings",
-                    ));
+                    return Err(Error::invalid("layout.headings", "must hold 1 to 64 headings"));
                 }
                 for (i, h) in headings.iter().enumerate() {
                     check_range(&format!("layout.headings[{i}]"), *h, -10.0, 10.0)?;
@@ -419,27 +364,18 @@ impl TaskConfig {
                     check_range(f, x, -100.0, 100.0)?;
                 }
                 if region.x_min >= region.x_max || region.y_min >= region.y_max {
-                    return Err(Error::invalid(
-                        "goal.region",
-                        "must have x_min < x_max and y_min < y_max",
-                    ));
+                    return Err(Error::invalid("goal.region", "must have x_min < x_max and y_min < y_max"));
                 }
             }
             Goal::LeaveCircle { radius } => check_range("goal.radius", radius, 0.1, 50.0)?,
         }
         match self.reward {
-            RewardRule::StepCost {
-                success,
-                push,
-                idle,
-            } => {
+            RewardRule::StepCost { success, push, idle } => {
                 check_range("reward.success", success, -1e6, 1e6)?;
                 check_range("reward.push", push, -1e6, 1e6)?;
                 check_range("reward.idle", idle, -1e6, 1e6)?;
             }
-            RewardRule::EpisodeCost { success } => {
-                check_range("reward.success", success, -1e6, 1e6)?
-            }
+            RewardRule::EpisodeCost { success } => check_range("reward.success", success, -1e6, 1e6)?,
         }
         check_range("collision_reward", self.collision_reward, -1e6, 1e6)?;
         if self.max_steps == 0 || self.max_steps > 100_000 {
@@ -458,12 +394,7 @@ impl TaskConfig {
         }
         check_range("start_noise", self.start_noise, 0.0, 1.0)?;
         check_range("fixed_bounds.step", self.fixed_bounds.step, 1e-9, 1e9)?;
-        check_range(
-            "fixed_bounds.episode",
-            self.fixed_bounds.episode,
-            1e-9,
-            1e12,
-        )?;
+        check_range("fixed_bounds.episode", self.fixed_bounds.episode, 1e-9, 1e12)?;
         if self.fixed_bounds.step <= 0.0 || self.fixed_bounds.episode <= 0.0 {
             return Err(Error::invalid("fixed_bounds", "must be > 0"));
         }
@@ -471,10 +402,7 @@ impl TaskConfig {
         let n = self.configuration_count().max(1);
         for i in 0..n {
             let (robot, boxes) = match self.layout {
-                Layout::RandomTurn => (
-                    self.robot_start,
-                    self.boxes.iter().map(|b| b.start).collect(),
-                ),
+                Layout::RandomTurn => (self.robot_start, self.boxes.iter().map(|b| b.start).collect()),
                 _ => self.configuration(i)?,
             };
             self.check_starts(&robot, &boxes, self.start_noise)?;
@@ -487,21 +415,12 @@ impl TaskConfig {
         let room = &self.room;
         let rr = self.robot.radius + margin;
         let inside = |p: V2, m: f64| {
-            p.x - m > room.x_min
-                && p.x + m < room.x_max
-                && p.y - m > room.y_min
-                && p.y + m < room.y_max
+            p.x - m > room.x_min && p.x + m < room.x_max && p.y - m > room.y_min && p.y + m < room.y_max
         };
         if !inside(robot.pos(), rr) {
-            return Err(Error::invalid(
-                "robot_start",
-                "the robot must lie inside the room",
-            ));
+            return Err(Error::invalid("robot_start", "the robot must lie inside the room"));
         }
-        let disc = crate::physics::Shape2::Disc {
-            centre: robot.pos(),
-            radius: rr,
-        };
+        let disc = crate::physics::Shape2::Disc { centre: robot.pos(), radius: rr };
         let rect = |b: &BoxSpec, p: &Pose| crate::physics::Shape2::Rect {
             pose: *p,
             half_x: b.size_x / 2.0 + margin,
@@ -510,16 +429,10 @@ impl TaskConfig {
         for (i, (b, p)) in self.boxes.iter().zip(boxes).enumerate() {
             let reach = 0.5 * libm::sqrt(b.size_x * b.size_x + b.size_y * b.size_y) + margin;
             if !inside(p.pos(), reach) {
-                return Err(Error::invalid(
-                    format!("boxes[{i}].start"),
-                    "the box must lie inside the room",
-                ));
+                return Err(Error::invalid(format!("boxes[{i}].start"), "the box must lie inside the room"));
             }
             if crate::physics::overlaps(&disc, &rect(b, p)) {
-                return Err(Error::invalid(
-                    format!("boxes[{i}].start"),
-                    "the box overlaps the robot",
-                ));
+                return Err(Error::invalid(format!("boxes[{i}].start"), "the box overlaps the robot"));
             }
             for (j, (b2, p2)) in self.boxes.iter().zip(boxes).enumerate().skip(i + 1) {
                 if crate::physics::overlaps(&rect(b, p), &rect(b2, p2)) {
@@ -544,16 +457,10 @@ impl TaskConfig {
             }
         }
         for (k, o) in self.obstacles.iter().enumerate() {
-            let obs = crate::physics::Shape2::Rect {
-                pose: o.pose,
-                half_x: o.size_x / 2.0,
-                half_y: o.size_y / 2.0,
-            };
+            let obs =
+                crate::physics::Shape2::Rect { pose: o.pose, half_x: o.size_x / 2.0, half_y: o.size_y / 2.0 };
             if crate::physics::overlaps(&disc, &obs) {
-                return Err(Error::invalid(
-                    "robot_start",
-                    format!("the robot overlaps obstacle {k}"),
-                ));
+                return Err(Error::invalid("robot_start", format!("the robot overlaps obstacle {k}")));
             }
         }
         Ok(())
@@ -583,16 +490,10 @@ pub const MAX_OBSTACLES: usize = 64;
 /// Checks that a value is finite and within [lo, hi].
 pub fn check_range(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), Error> {
     if !x.is_finite() {
-        return Err(Error::invalid(
-            field,
-            format!("must be a finite number, not {x}"),
-        ));
+        return Err(Error::invalid(field, format!("must be a finite number, not {x}")));
     }
     if x < lo || x > hi {
-        return Err(Error::invalid(
-            field,
-            format!("must be within [{lo}, {hi}], not {x}"),
-        ));
+        return Err(Error::invalid(field, format!("must be within [{lo}, {hi}], not {x}")));
     }
     Ok(())
 }
@@ -615,10 +516,7 @@ mod tests {
             assert_eq!(TaskConfig::from_json(&json).unwrap(), cfg);
         }
         assert_eq!(TaskConfig::mass().configuration_count(), 8);
-        assert!(matches!(
-            TaskConfig::named("stairs"),
-            Err(Error::UnknownName { .. })
-        ));
+        assert!(matches!(TaskConfig::named("stairs"), Err(Error::UnknownName { .. })));
     }
 
     #[test]
@@ -647,11 +545,7 @@ mod tests {
             }
         }
         let mut cfg = TaskConfig::mass();
-        cfg.boxes[1].start = Pose {
-            x: 0.7,
-            y: 0.2,
-            angle: 0.0,
-        };
+        cfg.boxes[1].start = Pose { x: 0.7, y: 0.2, angle: 0.0 };
         assert!(
             matches!(cfg.validate(), Err(Error::InvalidConfig { field, .. }) if field == "boxes[1].start")
         );
@@ -663,17 +557,10 @@ mod tests {
         let (r, b) = cfg.configuration(0).unwrap();
         assert_eq!((r.angle, b[0].y, b[1].y), (0.0, 0.7, -0.7));
         let (_, b) = cfg.configuration(1).unwrap();
-        assert_eq!(
-            (b[0].y, b[1].y),
-            (-0.7, 0.7),
-            "swapped: the light box starts below"
-        );
+        assert_eq!((b[0].y, b[1].y), (-0.7, 0.7), "swapped: the light box starts below");
         let (r, b) = cfg.configuration(6).unwrap();
         assert!((r.angle - core::f64::consts::FRAC_PI_2).abs() < 1e-12);
-        assert!(
-            (b[0].x + 0.7).abs() < 1e-12 && (b[0].y - 0.7).abs() < 1e-12,
-            "{b:?}"
-        );
+        assert!((b[0].x + 0.7).abs() < 1e-12 && (b[0].y - 0.7).abs() < 1e-12, "{b:?}");
         assert!(cfg.configuration(8).is_err());
         assert_eq!(cfg.observation_order(), vec![0, 1]);
     }
