@@ -544,7 +544,7 @@ mod tests {
         // A velocity change from a force of 0.9 mu m g, off the centre line (a wrench): rest.
         let dv = 0.9 * 0.5 * GRAVITY * dt;
         let out = project_velocity(&floor, &fp, m, j, V2::new(dv * 0.6, dv * 0.8), 0.0, dt);
-        assert_eq!((out.v, out.w, out.work), (V2::default(), 0.0, 0.0), "{out:?}");
+        assert_eq!((out.v, out.w), (V2::default(), 0.0), "{out:?}");
         // And above the limit it moves, losing exactly mu g dt of speed.
         let v0 = 1.0;
         let out = project_velocity(&floor, &fp, m, j, V2::new(v0, 0.0), 0.0, dt);

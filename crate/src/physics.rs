@@ -280,6 +280,14 @@ impl World {
         b.set_angvel(0.0, true);
     }
 
+    /// Places box `i` (tests and demos): pose and zero velocity.
+    pub fn place_box(&mut self, i: usize, p: V2, angle: f64) {
+        let b = &mut self.world.bodies[self.boxes[i].handle];
+        b.set_position(Pose::new(vecf(p), angle as f32), true);
+        b.set_linvel(Vector::ZERO, true);
+        b.set_angvel(0.0, true);
+    }
+
     /// Per-box results of the last [`World::step`].
     pub fn box_steps(&self) -> &[BoxStep] {
         &self.box_steps
