@@ -422,20 +422,20 @@ impl Env {
         let mut e = StepEnergy { robot: phys.robot_work, ..StepEnergy::default() };
         let mut pushing = false;
         let mut box_collision = false;
-        for i in 0..n {
+        for (i, (start, b)) in start_fp.iter().zip(&cfg.boxes).enumerate().take(n) {
             let st = world.box_steps()[i];
             let end = world.footprint(i);
-            let b = &cfg.boxes[i];
-            let mu = 0.5 * (cfg.floor.mean_mu(&start_fp[i]) + cfg.floor.mean_mu(&end));
-            let dx = (end.centre - start_fp[i].centre).len();
-            e.pushing += pushing_energy(mu, b.mass, b.size_x, b.size_y, dx, st.rotation);
+            let dx = (end.centre - start.centre).len();
+            if dx > 0.0 || st.rotation != 0.0 {
+                // E(t) uses the area-weighted mu under the box, averaged over the step's two ends.
+                let mu = 0.5 * (cfg.floor.mean_mu(start) + cfg.floor.mean_mu(&end));
+                e.pushing += pushing_energy(mu, b.mass, b.size_x, b.size_y, dx, st.rotation);
+            }
             e.exact += st.exact_work;
             pushing |= st.pushed;
             box_collision |= st.hit_wall || st.hit_box;
-            // Paths.
-            let (a, c) = (start_fp[i].centre, end.centre);
             self.recorder.path_length[i] += dx;
-            self.recorder.low_band_length[i] += low_band_part(a, c, cfg.floor.split_y);
+            self.recorder.low_band_length[i] += low_band_part(start.centre, end.centre, cfg.floor.split_y);
         }
         let collision = phys.robot_hit || (cfg.box_contacts_collide && box_collision);
         self.steps += 1;

@@ -287,11 +287,24 @@ impl Polygon {
             }
             let (t1, t2) = (p.dot(d), q.dot(d));
             let (lp, lq) = (p.len(), q.len());
-            let dasinh = libm::asinh(t2 / ah) - libm::asinh(t1 / ah);
+            let dasinh = asinh_difference(t1, lp, t2, lq, ah);
             phi += h / 6.0 * (t2 * lq - t1 * lp + h * h * dasinh);
             grad = grad + (n * (h * dasinh) + d * (lq - lp)) * (h / 2.0);
         }
         (phi, grad)
+    }
+}
+
+/// `asinh(t2 / h) - asinh(t1 / h)` for h > 0, given `l = sqrt(h^2 + t^2)` of each end, with one
+/// logarithm: `asinh(t / h) = sign(t) ln((|t| + l) / h)`, and the two terms combine into the log
+/// of a ratio (same signs) or of a product (opposite signs), free of cancellation.
+fn asinh_difference(t1: f64, l1: f64, t2: f64, l2: f64, h: f64) -> f64 {
+    let (a1, a2) = (t1.abs() + l1, t2.abs() + l2);
+    match (t1 < 0.0, t2 < 0.0) {
+        (false, false) => libm::log(a2 / a1),
+        (true, true) => libm::log(a1 / a2),
+        (true, false) => libm::log(a1 * a2 / (h * h)),
+        (false, true) => -libm::log(a1 * a2 / (h * h)),
     }
 }
 
@@ -413,21 +426,49 @@ pub fn project_velocity(
     };
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    let scale = dot(z0, z0);
+    // K is symmetric and convex, so it holds the octahedron spanned by the support points of the
+    // three pure motions (slide along the box's x and y axes, spin). Inside it: certainly static.
+    let (bs, bc) = (libm::sin(fp.angle), libm::cos(fp.angle));
+    let pure = [[bc * sm, bs * sm, 0.0], [-bs * sm, bc * sm, 0.0], [0.0, 0.0, sj]];
+    let hull: [[f64; 3]; 3] = match pieces.iter().next() {
+        // On one band the support points are closed forms: mu m g along the slide, mu p I spin.
+        Some((_, mu)) if pieces.n == 1 => {
+            let a = mu * GRAVITY * dt * sm;
+            let b = mu * pressure * crate::cost::lever_integral(2.0 * fp.half_x, 2.0 * fp.half_y) * dt / sj;
+            [[bc * a, bs * a, 0.0], [-bs * a, bc * a, 0.0], [0.0, 0.0, b]]
+        }
+        _ => [support(pure[0]), support(pure[1]), support(pure[2])],
+    };
+    if in_octahedron(hull, z0) {
+        return Projected { iterations, ..Projected::default() };
+    }
+    // Tolerances relative to the larger of the incoming velocity and the size of K.
     let mut k = support(z0);
-    for _ in 0..MAX_FW_ITERATIONS {
+    let scale = dot(z0, z0).max(dot(k, k));
+    let mut converged = false;
+    for _ in 0..FW_ITERATIONS {
         let r = sub(z0, k);
         if dot(r, r) <= STOP_TOLERANCE * scale {
+            converged = true;
             break;
         }
         let a = support(r);
         let d = sub(a, k);
         let gap = dot(r, d);
         if gap <= GAP_TOLERANCE * scale {
+            converged = true;
             break;
         }
         let gamma = (gap / dot(d, d)).clamp(0.0, 1.0);
         k = [k[0] + gamma * d[0], k[1] + gamma * d[1], k[2] + gamma * d[2]];
+    }
+    let r = sub(z0, k);
+    if !converged && dot(r, r) > 0.0 {
+        // Frank-Wolfe crawls where K's boundary is flat; finish with Newton's method on the
+        // direction n of the residual: at the solution the tangential part of z0 - s(n) vanishes.
+        if let Some(kn) = newton_projection(&mut support, z0, r, scale) {
+            k = kn;
+        }
     }
     let r = sub(z0, k);
     if dot(r, r) <= STOP_TOLERANCE * scale {
@@ -436,13 +477,90 @@ pub fn project_velocity(
     Projected { v: V2::new(r[0] / sm, r[1] / sm), w: r[2] / sj, iterations }
 }
 
+/// Newton's method for the projection of `z0` on K, from the residual direction `start`: finds
+/// the unit n whose support point s(n) leaves `z0 - s(n)` parallel to n, with the tangential
+/// Hessian of the support function by finite differences. Returns the projection, or None if it
+/// did not converge (the caller keeps its Frank-Wolfe estimate). A z0 inside K returns z0.
+fn newton_projection(
+    support: &mut impl FnMut([f64; 3]) -> [f64; 3],
+    z0: [f64; 3],
+    start: [f64; 3],
+    scale: f64,
+) -> Option<[f64; 3]> {
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let norm = |a: [f64; 3]| {
+        let l = libm::sqrt(dot(a, a));
+        [a[0] / l, a[1] / l, a[2] / l]
+    };
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    };
+    let mut n = norm(start);
+    for _ in 0..NEWTON_ITERATIONS {
+        let s0 = support(n);
+        let g = [z0[0] - s0[0], z0[1] - s0[1], z0[2] - s0[2]];
+        let t = dot(g, n);
+        // A tangent basis of the sphere at n.
+        let seed = if n[0].abs() < 0.6 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+        let t1 = norm(cross(n, seed));
+        let t2 = cross(n, t1);
+        let gt = [dot(g, t1), dot(g, t2)];
+        if gt[0] * gt[0] + gt[1] * gt[1] <= NEWTON_TOLERANCE * scale {
+            return Some(if t <= 0.0 { z0 } else { s0 });
+        }
+        let h = 1e-6;
+        let step = |d: [f64; 3]| [n[0] + h * d[0], n[1] + h * d[1], n[2] + h * d[2]];
+        let (s1, s2) = (support(step(t1)), support(step(t2)));
+        let d1 = [(s1[0] - s0[0]) / h, (s1[1] - s0[1]) / h, (s1[2] - s0[2]) / h];
+        let d2 = [(s2[0] - s0[0]) / h, (s2[1] - s0[1]) / h, (s2[2] - s0[2]) / h];
+        let off = 0.5 * (dot(t1, d2) + dot(t2, d1));
+        let (a, b, c) = (dot(t1, d1) + t, off, dot(t2, d2) + t);
+        let det = a * c - b * b;
+        if det <= 0.0 || a <= 0.0 || !det.is_finite() {
+            return None;
+        }
+        let mut delta = [(c * gt[0] - b * gt[1]) / det, (a * gt[1] - b * gt[0]) / det];
+        let len = libm::sqrt(delta[0] * delta[0] + delta[1] * delta[1]);
+        if len > 0.5 {
+            delta = [delta[0] * 0.5 / len, delta[1] * 0.5 / len];
+        }
+        n = norm([
+            n[0] + delta[0] * t1[0] + delta[1] * t2[0],
+            n[1] + delta[0] * t1[1] + delta[1] * t2[1],
+            n[2] + delta[0] * t1[2] + delta[1] * t2[2],
+        ]);
+    }
+    None
+}
+
+/// Is `z` inside the convex hull of `+-p` for the three columns p of `hull` (solves z = A lambda by
+/// Cramer's rule and checks |lambda|_1 <= 1)?
+fn in_octahedron(hull: [[f64; 3]; 3], z: [f64; 3]) -> bool {
+    let [a, b, c] = hull;
+    let det3 = |x: [f64; 3], y: [f64; 3], w: [f64; 3]| {
+        x[0] * (y[1] * w[2] - y[2] * w[1]) - y[0] * (x[1] * w[2] - x[2] * w[1])
+            + w[0] * (x[1] * y[2] - x[2] * y[1])
+    };
+    let d = det3(a, b, c);
+    if d == 0.0 || !d.is_finite() {
+        return false;
+    }
+    let l = [det3(z, b, c) / d, det3(a, z, c) / d, det3(a, b, z) / d];
+    l[0].abs() + l[1].abs() + l[2].abs() <= 1.0
+}
+
 /// Gravity (m/s^2), openvrooms' value.
 pub const GRAVITY: f64 = 9.8;
-/// Frank-Wolfe iteration cap of [`project_velocity`].
-const MAX_FW_ITERATIONS: usize = 40;
-/// A remaining velocity below 1e-6 of the incoming one (in kinetic-energy norm) is rest.
+/// Frank-Wolfe iterations of [`project_velocity`] before it switches to Newton's method.
+const FW_ITERATIONS: usize = 2;
+/// Newton iteration cap.
+const NEWTON_ITERATIONS: usize = 12;
+/// Newton stops when the tangential residual (squared) is below this, relative to the scale.
+const NEWTON_TOLERANCE: f64 = 1e-18;
+/// A remaining velocity below 1e-6 of the incoming one or of K's size (in kinetic-energy norm) is
+/// rest.
 const STOP_TOLERANCE: f64 = 1e-12;
-/// Frank-Wolfe duality gap, relative to the incoming kinetic energy, at which to stop.
+/// Frank-Wolfe duality gap, relative to the same scale, at which to stop.
 const GAP_TOLERANCE: f64 = 1e-13;
 
 #[cfg(test)]

@@ -521,7 +521,8 @@ mod tests {
 
     #[test]
     fn bad_fields_are_named() {
-        let cases: Vec<(Box<dyn Fn(&mut TaskConfig)>, &str)> = vec![
+        type Mutation = Box<dyn Fn(&mut TaskConfig)>;
+        let cases: Vec<(Mutation, &str)> = vec![
             (Box::new(|c| c.boxes[0].mass = -10.0), "boxes[0].mass"),
             (Box::new(|c| c.boxes[0].mass = f64::NAN), "boxes[0].mass"),
             (Box::new(|c| c.floor.mu_above = 11.0), "floor.mu_above"),

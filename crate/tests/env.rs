@@ -10,8 +10,8 @@ use rand_xoshiro::rand_core::{Rng, SeedableRng};
 /// Golden digests of `rollout_digest(task, pushing-running, 7, 3000)`. They pin the simulation bit
 /// for bit: the wasm build must reproduce them (issue: wasm facade). A change of physics or
 /// reward that alters them is deliberate and updates them here.
-const GOLDEN_FRICTION: u64 = 0xd8fe_ae5c_3bd0_5bb0;
-const GOLDEN_MASS: u64 = 0x0c80_87d9_86d9_6a44;
+const GOLDEN_FRICTION: u64 = 0x35fb_5c5f_307e_c690;
+const GOLDEN_MASS: u64 = 0x44fe_7c1c_f1fb_ef6f;
 
 #[test]
 fn sizes_and_layout_of_the_observation() {

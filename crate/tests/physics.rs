@@ -171,7 +171,7 @@ fn exact_work_equals_e_for_pure_motions_and_stays_below_it_for_combined_ones() {
     cfg.layout = pushwork::tasks::Layout::Fixed;
     let start = |w: &World, i| w.footprint(i);
     let b = cfg.boxes[0];
-    let mut check = |v: V2, om: f64, pure: bool| {
+    let check = |v: V2, om: f64, pure: bool| {
         let mut w = World::new(
             &cfg,
             &Pose { x: -2.5, y: -2.0, angle: 0.0 },
