@@ -94,7 +94,8 @@ fn time_env(task: &str, steps: usize, seed: u64) -> Result<(f64, u64, u64), push
     env.reset(seed)?;
     // Warm up one episode, so that buffers reach their size.
     for _ in 0..env.config().max_steps {
-        if env.step((rng.next_u64() % 4) as i64)?.truncated {
+        let s = env.step((rng.next_u64() % 4) as i64)?;
+        if s.terminated || s.truncated {
             break;
         }
     }
@@ -168,6 +169,18 @@ fn soak(task: &str, steps: usize, seed: u64) -> Result<(u64, u64), pushwork::Err
     Ok((bad, episodes))
 }
 
+/// Alternating rounds of the speed comparison.
+const ROUNDS: usize = 5;
+
+fn best(xs: &[f64]) -> f64 {
+    xs.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+fn median(xs: &mut [f64]) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[xs.len() / 2]
+}
+
 fn bench(
     task: &str,
     steps: usize,
@@ -180,17 +193,34 @@ fn bench(
     for t in tasks(task)? {
         let cfg = TaskConfig::named(t)?;
         let substeps = cfg.substeps as f64;
-        let (secs, allocs, plain) = time_env(t, steps, seed)?;
-        let (bare, bare_allocs) = time_bare(t, steps, seed)?;
-        let us_ours = secs * 1e6 / (steps as f64 * substeps);
-        let us_bare = bare * 1e6 / (steps as f64 * substeps);
+        // Alternate rounds of ours and bare rapier, so that both see the same machine noise; the
+        // figures are the best round of each (noise only ever adds time), the ratio theirs.
+        let per_round = (steps / ROUNDS).max(1);
+        let (mut ours, mut bares, mut ratios) = (vec![], vec![], vec![]);
+        let (mut allocs, mut plain, mut bare_allocs) = (0u64, 0u64, 0.0);
+        for r in 0..ROUNDS {
+            let (secs, a, p) = time_env(t, per_round, seed + r as u64)?;
+            let (bare, ba) = time_bare(t, per_round, seed + r as u64)?;
+            allocs += a;
+            plain += p;
+            bare_allocs += ba / ROUNDS as f64;
+            ours.push(secs * 1e6 / (per_round as f64 * substeps));
+            bares.push(bare * 1e6 / (per_round as f64 * substeps));
+            ratios.push(ours[r] / bares[r]);
+        }
+        let (us_ours, us_bare) = (best(&ours), best(&bares));
         let overhead = us_ours / us_bare;
+        let overhead_median = median(&mut ratios);
+        let secs = us_ours * substeps * 1e-6;
+        let steps_per_second = 1.0 / secs;
         worst = worst.max(overhead);
         let soak_start = Instant::now();
         let (violations, episodes) = soak(t, soak_steps, seed + 100)?;
         let soak_secs = soak_start.elapsed().as_secs_f64();
         let entry = json!({
-            "env_steps_per_second": steps as f64 / secs,
+            "env_steps_per_second": steps_per_second,
+            "rounds": ROUNDS,
+            "overhead_median_of_rounds": overhead_median,
             "us_per_substep": us_ours,
             "bare_rapier_us_per_substep": us_bare,
             "overhead": overhead,
@@ -201,11 +231,12 @@ fn bench(
         });
         if !as_json {
             println!(
-                "{t:>8}: {:>8.0} env steps/s | {:.2} us/substep ours, {:.2} us bare rapier: overhead x{:.3} | {:.3} allocations/step ({:.3} in bare rapier)",
-                steps as f64 / secs,
+                "{t:>8}: {:>8.0} env steps/s | {:.2} us/substep ours, {:.2} us bare rapier: overhead x{:.3} (median of rounds x{:.3}) | {:.3} allocations/step ({:.3} in bare rapier)",
+                steps_per_second,
                 us_ours,
                 us_bare,
                 overhead,
+                overhead_median,
                 allocs as f64 / plain.max(1) as f64,
                 bare_allocs
             );

@@ -9,6 +9,18 @@
 //! * [`cost`]: the paper's pushing energy and the normalisers of c(t) and c(tau);
 //! * [`tasks`]: the two tasks as validated data;
 //! * [`env`]: the Gymnasium-style env, episode recorder, vectorised env and rollout digest.
+//!
+//! ```
+//! use pushwork::{CostVariant, Env};
+//!
+//! let mut env = Env::named("friction", CostVariant::PushingRunning)?;
+//! assert_eq!((env.observation_size(), env.action_count()), (8, 4));
+//! env.reset(42)?;
+//! let step = env.step(0)?; // forward
+//! assert!((0.0..=1.0).contains(&step.cost) && step.info.robot_energy > 0.0);
+//! assert!(env.step(4).is_err()); // actions are 0..4
+//! # Ok::<(), pushwork::Error>(())
+//! ```
 
 pub mod cost;
 pub mod env;
