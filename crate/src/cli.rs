@@ -4,9 +4,13 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
 use pushwork::env::EnvRng;
+use pushwork::eval::{evaluate, EvalOptions, EvalReport};
 use pushwork::physics::BareWorld;
+use pushwork::policy_file::PolicyFile;
+use pushwork::ppo::{PpoConfig, Trainer, UpdateStats};
 use pushwork::{Action, CostVariant, Env, TaskConfig};
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use serde_json::json;
@@ -41,8 +45,146 @@ struct Cli {
     command: Command,
 }
 
+/// Hyperparameters and task options of a training run (unset flags keep the preset's value).
+#[derive(Args, Clone, Debug)]
+pub struct TrainArgs {
+    /// Task: friction or mass.
+    #[arg(long)]
+    pub task: String,
+    /// Cost variant: none, pushing-running, pushing-fixed, robot-running, exact-running.
+    #[arg(long, default_value = "pushing-running")]
+    pub cost: String,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Environment steps.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub steps: u64,
+    /// Hyperparameter preset: default or paper.
+    #[arg(long, default_value = "default")]
+    pub preset: String,
+    /// Learning rate.
+    #[arg(long)]
+    pub lr: Option<f32>,
+    /// Parallel envs.
+    #[arg(long)]
+    pub num_envs: Option<usize>,
+    /// Steps per env per rollout.
+    #[arg(long)]
+    pub num_steps: Option<usize>,
+    /// Minibatch size.
+    #[arg(long)]
+    pub minibatch: Option<usize>,
+    /// Epochs per update.
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Entropy coefficient.
+    #[arg(long)]
+    pub ent_coef: Option<f32>,
+    /// Discount.
+    #[arg(long)]
+    pub gamma: Option<f32>,
+    /// GAE lambda.
+    #[arg(long)]
+    pub gae_lambda: Option<f32>,
+    /// Clip coefficient.
+    #[arg(long)]
+    pub clip: Option<f32>,
+    /// Hidden widths, comma separated (e.g. 64,64).
+    #[arg(long, value_delimiter = ',')]
+    pub hidden: Option<Vec<usize>>,
+    /// Threads (0: all cores). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Start noise of the training episodes (m and rad).
+    #[arg(long, default_value_t = 0.0)]
+    pub start_noise: f64,
+    /// Weight of the potential-based shaping term (0: the paper's reward exactly).
+    #[arg(long, default_value_t = 0.0)]
+    pub shaping: f64,
+}
+
+impl TrainArgs {
+    /// The PPO config and the task config these flags describe.
+    pub fn configs(&self) -> Result<(PpoConfig, TaskConfig, CostVariant), pushwork::Error> {
+        let mut c = PpoConfig::preset(&self.preset)?;
+        c.total_steps = self.steps;
+        c.threads = self.threads;
+        macro_rules! set {
+            ($field:ident, $flag:ident) => {
+                if let Some(v) = self.$flag.clone() {
+                    c.$field = v;
+                }
+            };
+        }
+        set!(learning_rate, lr);
+        set!(num_envs, num_envs);
+        set!(num_steps, num_steps);
+        set!(minibatch_size, minibatch);
+        set!(update_epochs, epochs);
+        set!(ent_coef, ent_coef);
+        set!(gamma, gamma);
+        set!(gae_lambda, gae_lambda);
+        set!(clip_coef, clip);
+        set!(hidden, hidden);
+        c.validate()?;
+        let mut task = TaskConfig::named(&self.task)?;
+        task.start_noise = self.start_noise;
+        task.shaping = self.shaping;
+        task.validate()?;
+        Ok((c, task, CostVariant::parse(&self.cost)?))
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
+    /// Trains a policy with PPO; writes the policy JSON and a metrics CSV beside it.
+    Train {
+        #[command(flatten)]
+        args: Box<TrainArgs>,
+        /// Output policy file.
+        #[arg(long)]
+        out: std::path::PathBuf,
+        /// Print the final statistics as JSON.
+        #[arg(long)]
+        json: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The paper's grid: Figures 2 to 5, CSVs and a markdown report.
+    Reproduce {
+        /// A CI-sized budget that still exercises every path.
+        #[arg(long)]
+        quick: bool,
+        /// Output folder.
+        #[arg(long, default_value = "results")]
+        out: std::path::PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Evaluates a policy with greedy episodes.
+    Eval {
+        /// Policy file.
+        #[arg(long)]
+        policy: std::path::PathBuf,
+        /// Episodes.
+        #[arg(long, default_value_t = 30)]
+        episodes: usize,
+        /// Seed of the first episode.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Start noise of the episodes (m and rad).
+        #[arg(long, default_value_t = 0.05)]
+        start_noise: f64,
+        /// Include the trajectories (with --json).
+        #[arg(long)]
+        trajectories: bool,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Env speed against bare rapier, allocations per step, and a soak run.
     Bench {
         /// Task: friction, mass, or both.
@@ -67,6 +209,16 @@ pub fn main() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Bench { task, steps, soak_steps, seed, json } => bench(&task, steps, soak_steps, seed, json),
+        Command::Train { args, out, json, quiet } => train_command(&args, &out, json, quiet),
+        Command::Reproduce { quick, out, quiet } => {
+            let budget =
+                if quick { crate::reproduce::Budget::quick() } else { crate::reproduce::Budget::full() };
+            crate::reproduce::reproduce(&budget, &out, quiet).map(|path| println!("wrote {}", path.display()))
+        }
+        Command::Eval { policy, episodes, seed, start_noise, trajectories, json } => {
+            let opts = EvalOptions { episodes, seed, start_noise, trajectories };
+            eval_command(&policy, &opts, json)
+        }
     };
     match result {
         Ok(()) => 0,
@@ -247,6 +399,187 @@ fn bench(
     if as_json {
         let out = json!({ "tasks": report, "overhead": worst, "steps": steps, "seed": seed });
         println!("{out}");
+    }
+    Ok(())
+}
+
+/// The command line as typed, for the policy file.
+fn command_line() -> String {
+    let args: Vec<String> = std::env::args().collect();
+    let quote = |a: &String| {
+        if a.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=,".contains(c)) {
+            a.clone()
+        } else {
+            format!("'{}'", a.replace('\'', "'\\''"))
+        }
+    };
+    let mut parts: Vec<String> = args.iter().map(quote).collect();
+    if let Some(first) = parts.first_mut() {
+        *first = "pushwork".into();
+    }
+    parts.join(" ")
+}
+
+const CSV_HEADER: &str = "update,global_step,episodes,success_rate,success_energy,success_exact_work,mean_return,pg_loss,v_loss,entropy,approx_kl,clipfrac,explained_variance,learning_rate";
+
+fn csv_row(s: &UpdateStats) -> String {
+    format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        s.update,
+        s.global_step,
+        s.episodes,
+        s.success_rate,
+        s.success_energy,
+        s.success_exact_work,
+        s.mean_return,
+        s.pg_loss,
+        s.v_loss,
+        s.entropy,
+        s.approx_kl,
+        s.clipfrac,
+        s.explained_variance,
+        s.learning_rate
+    )
+}
+
+/// Trains with a progress bar (unless `quiet`); returns the policy file and the per-update stats.
+pub fn train(
+    args: &TrainArgs,
+    command: String,
+    quiet: bool,
+) -> Result<(PolicyFile, Vec<UpdateStats>), pushwork::Error> {
+    let (_, task, _) = args.configs()?;
+    train_with_task(args, task, command, quiet)
+}
+
+/// Trains on a given task config (the flags' start noise and shaping are applied to it).
+pub fn train_with_task(
+    args: &TrainArgs,
+    mut task: TaskConfig,
+    command: String,
+    quiet: bool,
+) -> Result<(PolicyFile, Vec<UpdateStats>), pushwork::Error> {
+    let (ppo, _, cost) = args.configs()?;
+    task.start_noise = args.start_noise;
+    task.shaping = args.shaping;
+    task.validate()?;
+    let envs = (0..ppo.num_envs).map(|_| Env::new(task.clone(), cost)).collect::<Result<Vec<_>, _>>()?;
+    let total = ppo.total_steps;
+    let mut trainer = Trainer::new(envs, ppo, args.seed)?;
+    let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} steps {per_sec} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_prefix(format!("{} {}", task.name, cost.name()));
+    let mut history = Vec::new();
+    let (mut succ, mut energy) = (0.0, f64::NAN);
+    while !trainer.done() {
+        let s = trainer.update()?;
+        if s.episodes > 0 {
+            succ = s.success_rate;
+            if s.success_energy.is_finite() {
+                energy = s.success_energy;
+            }
+        }
+        bar.set_position(s.global_step.min(total));
+        bar.set_message(format!("success {:.2} energy {:.1} J", succ, energy));
+        history.push(s);
+    }
+    bar.finish_and_clear();
+    Ok((PolicyFile::from_trainer(&trainer, &task, cost, command), history))
+}
+
+fn train_command(
+    args: &TrainArgs,
+    out: &std::path::Path,
+    as_json: bool,
+    quiet: bool,
+) -> Result<(), pushwork::Error> {
+    let started = Instant::now();
+    let (file, history) = train(args, command_line(), quiet)?;
+    let io = |e: std::io::Error| pushwork::Error::Parse { what: "output file", message: e.to_string() };
+    file.write(out).map_err(io)?;
+    let csv_path = out.with_extension("csv");
+    let mut csv = String::from(CSV_HEADER);
+    csv.push('\n');
+    for s in &history {
+        csv.push_str(&csv_row(s));
+        csv.push('\n');
+    }
+    pushwork::policy_file::write_atomically(&csv_path, csv.as_bytes()).map_err(io)?;
+    let secs = started.elapsed().as_secs_f64();
+    let last = history.last().cloned().unwrap_or_default();
+    if as_json {
+        println!(
+            "{}",
+            json!({ "policy": out, "metrics": csv_path, "seconds": secs, "steps": last.global_step, "last_update": last })
+        );
+    } else {
+        println!(
+            "wrote {} and {} ({} steps in {:.1} s, {:.0} steps/s)",
+            out.display(),
+            csv_path.display(),
+            last.global_step,
+            secs,
+            last.global_step as f64 / secs
+        );
+    }
+    Ok(())
+}
+
+fn read_policy(path: &std::path::Path) -> Result<PolicyFile, pushwork::Error> {
+    let meta = std::fs::metadata(path).map_err(|e| pushwork::Error::Parse {
+        what: "policy",
+        message: format!("{}: {e}", path.display()),
+    })?;
+    if meta.len() > pushwork::policy_file::MAX_POLICY_BYTES as u64 {
+        return Err(pushwork::Error::Parse {
+            what: "policy",
+            message: format!("{} bytes, above the limit", meta.len()),
+        });
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| pushwork::Error::Parse {
+        what: "policy",
+        message: format!("{}: {e}", path.display()),
+    })?;
+    PolicyFile::from_json(&text)
+}
+
+/// Evaluates a policy file on its own task.
+pub fn eval_file(file: &PolicyFile, opts: &EvalOptions) -> Result<EvalReport, pushwork::Error> {
+    let task = file
+        .task_config
+        .clone()
+        .ok_or_else(|| pushwork::Error::invalid("task_config", "is missing: not a pushing-task policy"))?;
+    let cost = file.cost.unwrap_or(CostVariant::None);
+    evaluate(&file.policy, &task, cost, opts)
+}
+
+fn eval_command(path: &std::path::Path, opts: &EvalOptions, as_json: bool) -> Result<(), pushwork::Error> {
+    let file = read_policy(path)?;
+    let report = eval_file(&file, opts)?;
+    if as_json {
+        println!("{}", serde_json::to_string(&report).unwrap_or_default());
+        return Ok(());
+    }
+    println!("{}: {} episodes, success {:.2}, mean energy of successes {:.1} J (exact work {:.1} J, robot {:.1} J), mean return {:.1}",
+        report.task, report.episodes, report.success_rate, report.mean_energy, report.mean_exact_work, report.mean_robot_energy, report.mean_return);
+    if !report.alpha.is_empty() {
+        println!(
+            "alpha(tau): median {:.3}, per episode {:?}",
+            report.median_alpha,
+            report.alpha.iter().map(|a| (a * 1000.0).round() / 1000.0).collect::<Vec<_>>()
+        );
+    }
+    for c in &report.configurations {
+        println!(
+            "configuration {}: {} episodes, {} successes, heavy box pushed {} times",
+            c.configuration, c.episodes, c.successes, c.heavy
+        );
+    }
+    if !report.heavy_rate.is_nan() {
+        println!("heavy box chosen in {:.2} of successful episodes", report.heavy_rate);
     }
     Ok(())
 }

@@ -64,6 +64,8 @@ pub struct Info {
     pub success: bool,
     /// The reward case.
     pub case: RewardCase,
+    /// The shaping term included in the reward (0 unless the task sets `shaping`).
+    pub shaping: f64,
 }
 
 impl Info {
@@ -107,7 +109,7 @@ pub struct EpisodeSummary {
     pub configuration: usize,
     /// Steps taken.
     pub steps: u32,
-    /// Sum of rewards.
+    /// Sum of the paper's rewards (without shaping).
     pub episode_return: f64,
     /// Did it succeed?
     pub success: bool,
@@ -205,6 +207,24 @@ impl Fnv1a {
                 self.0 ^= byte as u64;
                 self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
             }
+        }
+    }
+}
+
+/// The distance (m) still to go: box 0 to the goal region, or the farthest box to the circle's
+/// edge (0 once there). The shaping potential is `-shaping x` this.
+pub fn distance_to_go(cfg: &TaskConfig, world: &World) -> f64 {
+    match cfg.goal {
+        Goal::Region { region } => {
+            let p = world.box_pose(0).0;
+            let dx = (region.x_min - p.x).max(0.0).max(p.x - region.x_max);
+            let dy = (region.y_min - p.y).max(0.0).max(p.y - region.y_max);
+            libm::sqrt(dx * dx + dy * dy)
+        }
+        Goal::LeaveCircle { radius } => {
+            let o = cfg.robot_start.pos();
+            let far = (0..world.box_count()).map(|i| (world.box_pose(i).0 - o).len()).fold(0.0, f64::max);
+            (radius - far).max(0.0)
         }
     }
 }
@@ -417,6 +437,7 @@ impl Env {
         for (i, fp) in start_fp.iter_mut().enumerate().take(n) {
             *fp = world.footprint(i);
         }
+        let to_go_before = if cfg.shaping > 0.0 { distance_to_go(cfg, world) } else { 0.0 };
         let phys = world.step(cfg.robot.command(action), cfg.substeps);
         // Energies of the step.
         let mut e = StepEnergy { robot: phys.robot_work, ..StepEnergy::default() };
@@ -487,6 +508,8 @@ impl Env {
                 RewardRule::EpisodeCost { .. } => (0.0, RewardCase::Idle),
             }
         };
+        let shaping =
+            if cfg.shaping > 0.0 { cfg.shaping * (to_go_before - distance_to_go(cfg, world)) } else { 0.0 };
         let collided_out = self.collisions > cfg.max_collisions;
         let terminated = success || collided_out;
         let truncated = !terminated && self.steps >= cfg.max_steps;
@@ -521,8 +544,9 @@ impl Env {
             collisions: self.collisions,
             success,
             case,
+            shaping,
         };
-        Ok(Step { obs: &self.obs, reward, cost: step_cost, terminated, truncated, info })
+        Ok(Step { obs: &self.obs, reward: reward + shaping, cost: step_cost, terminated, truncated, info })
     }
 }
 

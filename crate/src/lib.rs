@@ -8,7 +8,9 @@
 //! * [`physics`]: the rapier world (every rapier call lives there);
 //! * [`cost`]: the paper's pushing energy and the normalisers of c(t) and c(tau);
 //! * [`tasks`]: the two tasks as validated data;
-//! * [`env`]: the Gymnasium-style env, episode recorder, vectorised env and rollout digest.
+//! * [`env`]: the Gymnasium-style env, episode recorder, vectorised env and rollout digest;
+//! * [`nn`]: the hand-written MLP and Adam; [`ppo`]: PPO in one file; [`cartpole`]: its reference
+//!   problem; [`policy_file`]: the versioned policy JSON shared by Rust and JS.
 //!
 //! ```
 //! use pushwork::{CostVariant, Env};
@@ -22,11 +24,16 @@
 //! # Ok::<(), pushwork::Error>(())
 //! ```
 
+pub mod cartpole;
 pub mod cost;
 pub mod env;
 pub mod error;
+pub mod eval;
 pub mod floor;
+pub mod nn;
 pub mod physics;
+pub mod policy_file;
+pub mod ppo;
 pub mod robot;
 pub mod tasks;
 

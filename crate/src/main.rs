@@ -2,6 +2,8 @@
 
 #[cfg(not(target_arch = "wasm32"))]
 mod cli;
+#[cfg(not(target_arch = "wasm32"))]
+mod reproduce;
 
 #[cfg(not(target_arch = "wasm32"))]
 #[global_allocator]

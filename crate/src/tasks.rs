@@ -160,8 +160,9 @@ pub struct TaskConfig {
     pub collision_reward: f64,
     /// The episode terminates after more than this many collision steps (default: 100).
     pub max_collisions: u32,
-    /// Also count a box touching a wall, obstacle or other box as a collision step (openvrooms
-    /// did; default: false, only the robot's own contacts count, as the paper states).
+    /// Also count a box touching a wall, obstacle or other box as a collision step (default:
+    /// true, as openvrooms did; otherwise a robot could pin a box against a wall, "pushing" at
+    /// zero energy and so at zero cost, for ever).
     pub box_contacts_collide: bool,
     /// Actions per episode before truncation (default: 400).
     pub max_steps: u32,
@@ -170,10 +171,17 @@ pub struct TaskConfig {
     /// Physics substeps per action (default: 10; see the README for the convergence test).
     pub substeps: u32,
     /// Uniform start noise: each start is moved by up to this many metres in x and y and turned
-    /// by up to this many radians (default: 0, the paper's fixed starts).
+    /// by up to this many radians, redrawn (up to 64 times) until nothing overlaps and everything
+    /// is inside the room, else the plain starts are used (default: 0, the paper's fixed starts).
     pub start_noise: f64,
     /// Fixed bounds for the fixed-bounds cost variant.
     pub fixed_bounds: FixedBounds,
+    /// Weight k of an optional potential-based shaping term `Phi(s') - Phi(s)` added to the reward,
+    /// with `Phi = -k x` the distance (m) still to go: box 0 to the goal region, or the farthest box
+    /// to the circle's edge. Potential-based shaping leaves the optimal policies unchanged (Ng et
+    /// al. 1999) and only speeds up exploration (default: 0, the paper's reward exactly).
+    #[serde(default)]
+    pub shaping: f64,
 }
 
 /// The room of OpenRooms scene0420_01.
@@ -202,12 +210,13 @@ impl TaskConfig {
             reward: RewardRule::StepCost { success: 10.0, push: -0.5, idle: -1.0 },
             collision_reward: -10.0,
             max_collisions: 100,
-            box_contacts_collide: false,
+            box_contacts_collide: true,
             max_steps: 400,
             action_dt: 0.1,
             substeps: 10,
             start_noise: 0.0,
             fixed_bounds: FixedBounds::default(),
+            shaping: 0.0,
         }
     }
 
@@ -393,6 +402,7 @@ impl TaskConfig {
             ));
         }
         check_range("start_noise", self.start_noise, 0.0, 1.0)?;
+        check_range("shaping", self.shaping, 0.0, 100.0)?;
         check_range("fixed_bounds.step", self.fixed_bounds.step, 1e-9, 1e9)?;
         check_range("fixed_bounds.episode", self.fixed_bounds.episode, 1e-9, 1e12)?;
         if self.fixed_bounds.step <= 0.0 || self.fixed_bounds.episode <= 0.0 {
@@ -405,7 +415,7 @@ impl TaskConfig {
                 Layout::RandomTurn => (self.robot_start, self.boxes.iter().map(|b| b.start).collect()),
                 _ => self.configuration(i)?,
             };
-            self.check_starts(&robot, &boxes, self.start_noise)?;
+            self.check_starts(&robot, &boxes, 0.0)?;
         }
         Ok(())
     }

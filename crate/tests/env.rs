@@ -10,7 +10,7 @@ use rand_xoshiro::rand_core::{Rng, SeedableRng};
 /// Golden digests of `rollout_digest(task, pushing-running, 7, 3000)`. They pin the simulation bit
 /// for bit: the wasm build must reproduce them (issue: wasm facade). A change of physics or
 /// reward that alters them is deliberate and updates them here.
-const GOLDEN_FRICTION: u64 = 0x35fb_5c5f_307e_c690;
+const GOLDEN_FRICTION: u64 = 0x219d_6c8f_eaa6_6790;
 const GOLDEN_MASS: u64 = 0x44fe_7c1c_f1fb_ef6f;
 
 #[test]

@@ -1,0 +1,370 @@
+//! The policy file: one versioned JSON format, written by `pushwork train` and read by Rust and
+//! JS alike. It carries the task (and its full config), the cost variant, the architecture, the
+//! observation layout, the weights, the cost normalisers and the command that trained it.
+//!
+//! Reading is defensive: a size limit before parsing, then shapes, finite values and consistency
+//! are checked; nothing is allocated from a size the file merely claims.
+
+use serde::{Deserialize, Serialize};
+
+use crate::cost::{CostVariant, Normaliser};
+use crate::error::Error;
+use crate::ppo::{Policy, PpoConfig};
+use crate::robot::Action;
+use crate::tasks::TaskConfig;
+
+/// The `format` field of every policy file.
+pub const FORMAT: &str = "pushwork-policy";
+/// The current version.
+pub const VERSION: u32 = 1;
+/// Largest policy file accepted (bytes).
+pub const MAX_POLICY_BYTES: usize = 16 << 20;
+
+/// The network's shape.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Architecture {
+    /// Hidden widths of the actor and of the critic.
+    pub hidden: Vec<usize>,
+    /// Hidden activation (always "tanh").
+    pub activation: String,
+}
+
+/// How the training went.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Training {
+    /// Seed of the run.
+    pub seed: u64,
+    /// Environment steps trained.
+    pub steps: u64,
+    /// Updates done.
+    pub updates: u64,
+    /// Hyperparameters.
+    pub config: PpoConfig,
+}
+
+/// A policy file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicyFile {
+    /// Always "pushwork-policy".
+    pub format: String,
+    /// Format version (1).
+    pub version: u32,
+    /// Task name: "friction", "mass" or "cartpole".
+    pub task: String,
+    /// The cost variant trained with (none for CartPole).
+    pub cost: Option<CostVariant>,
+    /// The task's full config (none for CartPole).
+    pub task_config: Option<TaskConfig>,
+    /// Names of the observation components, in order.
+    pub observation: Vec<String>,
+    /// Names of the actions, in order.
+    pub actions: Vec<String>,
+    /// Network shape.
+    pub architecture: Architecture,
+    /// The weights and the observation normalisation.
+    pub policy: Policy,
+    /// The envs' cost normalisers at the end of training (to resume it).
+    pub normalisers: Vec<Normaliser>,
+    /// The command that made this file.
+    pub command: String,
+    /// Training details.
+    pub training: Training,
+}
+
+/// Names of the observation components of a task with `boxes` boxes.
+pub fn observation_names(boxes: usize) -> Vec<String> {
+    let mut names = vec![];
+    for part in core::iter::once("robot".to_string()).chain((0..boxes).map(|i| format!("box{i}"))) {
+        for c in ["x", "y", "cos", "sin"] {
+            names.push(format!("{part}.{c}"));
+        }
+    }
+    names
+}
+
+/// Names of the robot's actions.
+pub fn action_names() -> Vec<String> {
+    Action::ALL
+        .iter()
+        .map(|a| serde_json::to_value(a).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default())
+        .collect()
+}
+
+impl PolicyFile {
+    /// The file of a pushing-task training: its policy, the envs' normalisers and the command.
+    pub fn from_trainer(
+        trainer: &crate::ppo::Trainer<crate::env::Env>,
+        task: &TaskConfig,
+        cost: CostVariant,
+        command: String,
+    ) -> PolicyFile {
+        let state = trainer.state();
+        PolicyFile {
+            format: FORMAT.into(),
+            version: VERSION,
+            task: task.name.clone(),
+            cost: Some(cost),
+            task_config: Some(task.clone()),
+            observation: observation_names(task.boxes.len()),
+            actions: action_names(),
+            architecture: Architecture { hidden: state.config.hidden.clone(), activation: "tanh".into() },
+            policy: state.policy.clone(),
+            normalisers: trainer.envs().map(|e| *e.normaliser()).collect(),
+            command,
+            training: Training {
+                seed: state.seed,
+                steps: state.global_step,
+                updates: state.updates,
+                config: state.config.clone(),
+            },
+        }
+    }
+
+    /// Parses and validates a policy document.
+    pub fn from_json(text: &str) -> Result<PolicyFile, Error> {
+        if text.len() > MAX_POLICY_BYTES {
+            return Err(Error::Parse {
+                what: "policy",
+                message: format!("{} bytes, above the limit of {MAX_POLICY_BYTES}", text.len()),
+            });
+        }
+        let file: PolicyFile = serde_json::from_str(text)
+            .map_err(|e| Error::Parse { what: "policy", message: e.to_string() })?;
+        file.validate()?;
+        Ok(file)
+    }
+
+    /// The compact JSON text (deterministic: the same policy gives the same bytes).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).unwrap_or_default()
+    }
+
+    /// Checks the whole file for consistency.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.format != FORMAT {
+            return Err(Error::invalid("format", format!("must be \"{FORMAT}\", not \"{}\"", self.format)));
+        }
+        if self.version != VERSION {
+            return Err(Error::invalid(
+                "version",
+                format!("{} is not supported (this build reads {VERSION})", self.version),
+            ));
+        }
+        self.policy.validate()?;
+        if self.architecture.activation != "tanh" {
+            return Err(Error::invalid("architecture.activation", "must be \"tanh\""));
+        }
+        let sizes = &self.policy.actor.sizes;
+        if sizes[1..sizes.len() - 1] != self.architecture.hidden[..]
+            || self.policy.critic.sizes[1..self.policy.critic.sizes.len() - 1] != self.architecture.hidden[..]
+        {
+            return Err(Error::invalid("architecture.hidden", "does not match the networks' widths"));
+        }
+        if self.observation.len() != self.policy.observation_size() {
+            return Err(Error::Length {
+                what: "observation names",
+                got: self.observation.len(),
+                expected: self.policy.observation_size(),
+            });
+        }
+        if self.actions.len() != self.policy.action_count() {
+            return Err(Error::Length {
+                what: "action names",
+                got: self.actions.len(),
+                expected: self.policy.action_count(),
+            });
+        }
+        self.training.config.validate()?;
+        match (&self.task_config, self.task.as_str()) {
+            (None, "cartpole") => {}
+            (Some(cfg), "friction" | "mass") => {
+                cfg.validate()?;
+                if cfg.name != self.task {
+                    return Err(Error::invalid(
+                        "task_config.name",
+                        format!("is \"{}\" but the file's task is \"{}\"", cfg.name, self.task),
+                    ));
+                }
+                let expected = 4 * (1 + cfg.boxes.len());
+                if self.policy.observation_size() != expected {
+                    return Err(Error::invalid(
+                        "policy",
+                        format!(
+                            "takes {} observations, but the task gives {expected}",
+                            self.policy.observation_size()
+                        ),
+                    ));
+                }
+                if self.policy.action_count() != Action::COUNT {
+                    return Err(Error::invalid(
+                        "policy",
+                        format!("has {} actions, the robot {}", self.policy.action_count(), Action::COUNT),
+                    ));
+                }
+                let cost =
+                    self.cost.ok_or_else(|| Error::invalid("cost", "is required for a pushing task"))?;
+                for (i, n) in self.normalisers.iter().enumerate() {
+                    n.validate()?;
+                    if n.variant != cost {
+                        return Err(Error::invalid(
+                            format!("normalisers[{i}].variant"),
+                            "differs from the file's cost",
+                        ));
+                    }
+                }
+            }
+            (_, task) => {
+                return Err(Error::invalid(
+                    "task",
+                    format!("\"{task}\" with this task_config is not a known task"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that this policy fits a task by name (and, if given, a cost variant).
+    pub fn check_task(&self, task: &str) -> Result<(), Error> {
+        if self.task != task {
+            return Err(Error::invalid(
+                "task",
+                format!("the policy was trained for \"{}\", not \"{task}\"", self.task),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Writes the file atomically: to a temporary file beside it, then renamed over it, so that a
+    /// failure never leaves a half-written policy (native only).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn write(&self, path: &std::path::Path) -> std::io::Result<()> {
+        write_atomically(path, self.to_json().as_bytes())
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename (native only).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::EnvRng;
+    use rand_xoshiro::rand_core::SeedableRng;
+
+    fn sample() -> PolicyFile {
+        let cfg = TaskConfig::friction();
+        let mut rng = EnvRng::seed_from_u64(5);
+        let policy = Policy::new(8, 4, &[16, 16], &mut rng);
+        PolicyFile {
+            format: FORMAT.into(),
+            version: VERSION,
+            task: "friction".into(),
+            cost: Some(CostVariant::PushingRunning),
+            task_config: Some(cfg.clone()),
+            observation: observation_names(1),
+            actions: action_names(),
+            architecture: Architecture { hidden: vec![16, 16], activation: "tanh".into() },
+            policy,
+            normalisers: vec![Normaliser::new(CostVariant::PushingRunning, cfg.fixed_bounds)],
+            command: "pushwork train --task friction".into(),
+            training: Training {
+                seed: 5,
+                steps: 0,
+                updates: 0,
+                config: PpoConfig { hidden: vec![16, 16], ..PpoConfig::default() },
+            },
+        }
+    }
+
+    #[test]
+    fn round_trips_byte_for_byte() {
+        let f = sample();
+        let text = f.to_json();
+        let back = PolicyFile::from_json(&text).unwrap();
+        assert_eq!(back, f);
+        assert_eq!(back.to_json(), text);
+        assert_eq!(f.actions, vec!["forward", "turn-left", "turn-right", "stop"]);
+        assert_eq!(f.observation[4], "box0.x");
+    }
+
+    #[test]
+    fn malformed_and_hostile_files_are_refused_with_a_reason() {
+        let good = sample();
+        let mut cases: Vec<(String, &str)> = vec![
+            ("{".into(), "cannot parse"),
+            ("[]".into(), "cannot parse"),
+            (" ".repeat(MAX_POLICY_BYTES + 1), "above the limit"),
+        ];
+        let mut f = good.clone();
+        f.format = "something".into();
+        cases.push((f.to_json(), "format"));
+        let mut f = good.clone();
+        f.version = 99;
+        cases.push((f.to_json(), "version"));
+        let mut f = good.clone();
+        f.policy.actor.params.truncate(10);
+        cases.push((f.to_json(), "network parameters"));
+        let mut f = good.clone();
+        f.policy.actor.sizes[1] = 1_000_000_000;
+        cases.push((f.to_json(), "widths"));
+        let mut f = good.clone();
+        f.task = "mass".into();
+        cases.push((f.to_json(), "task_config.name"));
+        let mut f = good.clone();
+        f.task = "mass".into();
+        f.task_config = Some(TaskConfig::mass());
+        cases.push((f.to_json(), "observations"));
+        let mut f = good.clone();
+        f.policy.obs_std[0] = 0.0;
+        cases.push((f.to_json(), "std"));
+        let mut f = good.clone();
+        f.normalisers[0].variant = CostVariant::None;
+        cases.push((f.to_json(), "normalisers[0]"));
+        // NaN cannot be written in JSON; a huge literal overflows to a parse error.
+        let text = good.to_json().replacen("\"params\":[", "\"params\":[1e999,", 1);
+        cases.push((text, "cannot parse"));
+        for (text, needle) in cases {
+            let err = match PolicyFile::from_json(&text) {
+                Ok(_) => panic!("accepted a file that should fail with `{needle}`"),
+                Err(e) => e.to_string(),
+            };
+            assert!(err.contains(needle), "expected `{needle}` in `{err}`");
+        }
+        assert!(good.check_task("mass").is_err() && good.check_task("friction").is_ok());
+    }
+
+    #[test]
+    fn atomic_write_leaves_no_partial_file() {
+        let dir = std::env::temp_dir().join(format!("pushwork-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("p.json");
+        sample().write(&path).unwrap();
+        assert!(PolicyFile::from_json(&std::fs::read_to_string(&path).unwrap()).is_ok());
+        // Writing into a missing directory fails and creates nothing.
+        let bad = dir.join("missing").join("p.json");
+        assert!(sample().write(&bad).is_err());
+        assert!(!bad.exists());
+        let leftovers = std::fs::read_dir(&dir).unwrap().count();
+        assert_eq!(leftovers, 1);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

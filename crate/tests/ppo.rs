@@ -1,0 +1,110 @@
+//! PPO end to end: CartPole is solved, training is deterministic whatever the thread count, a
+//! training state survives serde, and policy files are reproducible.
+
+use pushwork::cartpole::CartPole;
+use pushwork::policy_file::PolicyFile;
+use pushwork::ppo::{PpoConfig, Trainer, TrainerState};
+use pushwork::{CostVariant, Env, TaskConfig};
+
+/// The CartPole settings of the tests and the bench (CleanRL's, with our default observation and
+/// reward normalisation).
+pub fn cartpole_config(total_steps: u64, threads: usize) -> PpoConfig {
+    PpoConfig {
+        num_envs: 4,
+        num_steps: 128,
+        total_steps,
+        learning_rate: 2.5e-4,
+        minibatch_size: 128,
+        update_epochs: 4,
+        threads,
+        ..PpoConfig::default()
+    }
+}
+
+/// Trains CartPole; returns the step at which the mean return of the last 20 episodes first
+/// reached 475, if it did.
+fn solve_cartpole(seed: u64, budget: u64) -> Option<u64> {
+    let cfg = cartpole_config(budget, 1);
+    let envs = (0..cfg.num_envs).map(|_| CartPole::new()).collect();
+    let mut t = Trainer::new(envs, cfg, seed).unwrap();
+    let mut returns = vec![];
+    while !t.done() {
+        let s = t.update().unwrap();
+        returns.extend(t.finished_episodes().map(|e| e.episode_return));
+        let n = returns.len();
+        if n >= 20 && returns[n - 20..].iter().sum::<f64>() / 20.0 >= 475.0 {
+            return Some(s.global_step);
+        }
+    }
+    None
+}
+
+#[test]
+fn ppo_solves_cartpole_on_a_small_budget() {
+    // Seen across seeds 1 to 5: solved between 44k and 60k steps. The bench runs the full 200k.
+    let solved: Vec<Option<u64>> = (1..=3).map(|s| solve_cartpole(s, 100_000)).collect();
+    assert!(solved.iter().filter(|s| s.is_some()).count() >= 2, "{solved:?}");
+}
+
+fn short_friction_training(threads: usize) -> Trainer<Env> {
+    let cfg = PpoConfig {
+        num_envs: 4,
+        num_steps: 64,
+        total_steps: 512,
+        minibatch_size: 64,
+        threads,
+        ..PpoConfig::default()
+    };
+    let envs = (0..4).map(|_| Env::named("friction", CostVariant::PushingRunning).unwrap()).collect();
+    let mut t = Trainer::new(envs, cfg, 3).unwrap();
+    while !t.done() {
+        t.update().unwrap();
+    }
+    t
+}
+
+#[test]
+fn training_is_identical_whatever_the_thread_count() {
+    let one = short_friction_training(1);
+    let two = short_friction_training(2);
+    let four = short_friction_training(4);
+    let json = |t: &Trainer<Env>| serde_json::to_string(t.state()).unwrap();
+    assert!(json(&one) == json(&two), "1 and 2 threads differ");
+    assert!(json(&one) == json(&four), "1 and 4 threads differ");
+    assert_eq!(one.state().updates, 2);
+}
+
+#[test]
+fn training_twice_writes_byte_identical_policy_files() {
+    let task = TaskConfig::friction();
+    let a = PolicyFile::from_trainer(
+        &short_friction_training(0),
+        &task,
+        CostVariant::PushingRunning,
+        "cmd".into(),
+    );
+    let b = PolicyFile::from_trainer(
+        &short_friction_training(2),
+        &task,
+        CostVariant::PushingRunning,
+        "cmd".into(),
+    );
+    assert!(a.to_json() == b.to_json(), "two trainings gave different files");
+    let back = PolicyFile::from_json(&a.to_json()).unwrap();
+    assert!(back.to_json() == a.to_json(), "the file does not round-trip");
+}
+
+#[test]
+fn a_training_state_round_trips_and_resumes() {
+    let t = short_friction_training(1);
+    let json = serde_json::to_string(t.state()).unwrap();
+    let state: TrainerState = serde_json::from_str(&json).unwrap();
+    assert!(serde_json::to_string(&state).unwrap() == json);
+    let envs = (0..4).map(|_| Env::named("friction", CostVariant::PushingRunning).unwrap()).collect();
+    let mut resumed = Trainer::from_state(envs, state).unwrap();
+    let s = resumed.update().unwrap();
+    assert_eq!((s.update, s.global_step), (3, 768));
+    // A state of the wrong shape is refused.
+    let envs = (0..4).map(|_| Env::named("mass", CostVariant::PushingRunning).unwrap()).collect();
+    assert!(Trainer::from_state(envs, t.state().clone()).is_err());
+}
