@@ -102,6 +102,10 @@ pub struct TrainArgs {
     /// Weight of the potential-based shaping term (0: the paper's reward exactly).
     #[arg(long, default_value_t = 0.0)]
     pub shaping: f64,
+    /// Train on one start configuration only (mass task: 0 to 7 are FACTS' eight, higher ones
+    /// further turns of the scene).
+    #[arg(long)]
+    pub configuration: Option<usize>,
 }
 
 impl TrainArgs {
@@ -129,6 +133,9 @@ impl TrainArgs {
         set!(hidden, hidden);
         c.validate()?;
         let mut task = TaskConfig::named(&self.task)?;
+        if let Some(k) = self.configuration {
+            task = task.only_configuration(k)?;
+        }
         task.start_noise = self.start_noise;
         task.shaping = self.shaping;
         task.validate()?;
@@ -396,11 +403,102 @@ fn bench(
         }
         report.insert(t.to_string(), entry);
     }
+    let ppo = bench_ppo(seed, as_json)?;
     if as_json {
-        let out = json!({ "tasks": report, "overhead": worst, "steps": steps, "seed": seed });
+        let out = json!({ "tasks": report, "overhead": worst, "steps": steps, "seed": seed, "ppo": ppo });
         println!("{out}");
     }
     Ok(())
+}
+
+/// CleanRL's ppo.py on CartPole-v1 on one core of this machine (FACTS): about 5,000 steps/s.
+const CLEANRL_CARTPOLE_STEPS_PER_SECOND: f64 = 5000.0;
+
+/// PPO figures: collection and update throughput on the friction task (one thread), CartPole
+/// solved from scratch on the full 200k budget over three seeds, and single-observation inference.
+fn bench_ppo(seed: u64, as_json: bool) -> Result<serde_json::Value, pushwork::Error> {
+    use pushwork::cartpole::CartPole;
+    let cfg = PpoConfig { threads: 1, ..PpoConfig::default() };
+    let envs = (0..cfg.num_envs)
+        .map(|_| Env::named("friction", CostVariant::PushingRunning))
+        .collect::<Result<Vec<_>, _>>()?;
+    let batch = cfg.batch_size() as f64;
+    let mut trainer = Trainer::new(envs, cfg, seed)?;
+    let (mut collect, mut learn) = (0.0, 0.0);
+    let updates = 5;
+    for _ in 0..updates {
+        let t = Instant::now();
+        trainer.collect()?;
+        collect += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        trainer.learn()?;
+        learn += t.elapsed().as_secs_f64();
+    }
+    let collect_sps = updates as f64 * batch / collect;
+    let learn_sps = updates as f64 * batch / learn;
+    let overall = updates as f64 * batch / (collect + learn);
+    // Inference.
+    let policy = trainer.policy().clone();
+    let mut scratch = pushwork::ppo::PolicyScratch::default();
+    let obs = [-1.8f32, -0.4, 1.0, 0.0, -1.2, -0.4, 1.0, 0.0];
+    let calls = 200_000;
+    let t = Instant::now();
+    let mut acc = 0usize;
+    for k in 0..calls {
+        let mut o = obs;
+        o[0] += (k % 7) as f32 * 1e-3;
+        acc += policy.act_greedy(std::hint::black_box(&o), &mut scratch);
+    }
+    std::hint::black_box(acc);
+    let infer_us = t.elapsed().as_secs_f64() * 1e6 / calls as f64;
+    // CartPole, the reference problem: 200k steps, three seeds, one thread.
+    let mut cartpole = vec![];
+    for s in 1..=3u64 {
+        let cfg = PpoConfig {
+            num_envs: 4,
+            num_steps: 128,
+            total_steps: 200_000,
+            learning_rate: 2.5e-4,
+            minibatch_size: 128,
+            update_epochs: 4,
+            threads: 1,
+            ..PpoConfig::default()
+        };
+        let envs = (0..4).map(|_| CartPole::new()).collect();
+        let mut t = Trainer::new(envs, cfg, s)?;
+        let mut returns: Vec<f64> = vec![];
+        let mut solved = None;
+        let start = Instant::now();
+        while !t.done() {
+            let st = t.update()?;
+            returns.extend(t.finished_episodes().map(|e| e.episode_return));
+            let n = returns.len();
+            if solved.is_none() && n >= 20 && returns[n - 20..].iter().sum::<f64>() / 20.0 >= 475.0 {
+                solved = Some(st.global_step);
+            }
+        }
+        let secs = start.elapsed().as_secs_f64();
+        let n = returns.len();
+        let last20 = returns[n.saturating_sub(20)..].iter().sum::<f64>() / 20f64.min(n as f64).max(1.0);
+        cartpole.push(
+            json!({ "seed": s, "solved_at": solved, "last20": last20, "steps_per_second": 200_000.0 / secs }),
+        );
+        if !as_json {
+            println!("cartpole seed {s}: mean of the last 20 episodes {last20:.1}, reached 475 at {solved:?} steps, {:.0} steps/s (x{:.1} CleanRL's {CLEANRL_CARTPOLE_STEPS_PER_SECOND})", 200_000.0 / secs, 200_000.0 / secs / CLEANRL_CARTPOLE_STEPS_PER_SECOND);
+        }
+    }
+    if !as_json {
+        println!("ppo friction (1 thread): collection {collect_sps:.0} steps/s, update {learn_sps:.0} steps/s, overall {overall:.0} steps/s");
+        println!("policy inference (8-64-64-4, one observation): {infer_us:.3} us");
+    }
+    Ok(json!({
+        "friction_collect_steps_per_second": collect_sps,
+        "friction_update_steps_per_second": learn_sps,
+        "friction_training_steps_per_second": overall,
+        "inference_us": infer_us,
+        "cartpole": cartpole,
+        "cleanrl_cartpole_steps_per_second": CLEANRL_CARTPOLE_STEPS_PER_SECOND,
+    }))
 }
 
 /// The command line as typed, for the policy file.

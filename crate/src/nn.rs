@@ -43,10 +43,11 @@ pub fn tanh(x: f32) -> f32 {
 /// result on every platform.
 #[inline]
 pub fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let n = a.len().min(b.len());
+    let (ca, ra) = a[..n].as_chunks::<8>();
+    let (cb, rb) = b[..n].as_chunks::<8>();
     let mut acc = [0.0f32; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
+    for (x, y) in ca.iter().zip(cb) {
         for k in 0..8 {
             acc[k] += x[k] * y[k];
         }
@@ -58,9 +59,18 @@ pub fn dot(a: &[f32], b: &[f32]) -> f32 {
     ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7])) + tail
 }
 
+/// `y += a x`, elementwise.
+#[inline]
+pub fn axpy(y: &mut [f32], a: f32, x: &[f32]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += a * x;
+    }
+}
+
 /// A multilayer perceptron: linear layers with tanh between them and a linear output.
-/// Parameters live in one flat vector: per layer the weights (outputs x inputs, row-major), then
-/// the biases.
+/// Parameters live in one flat vector: per layer the weights (inputs x outputs, row-major: row j
+/// holds input j's weights to every output, so a layer is a sum of scaled rows, free of the
+/// dependency chain of a dot product), then the biases.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Mlp {
     /// Layer widths, input first: `[8, 64, 64, 4]`.
@@ -91,8 +101,11 @@ impl Mlp {
         let layers = sizes.len() - 1;
         for (l, w) in sizes.windows(2).enumerate() {
             let gain = if l + 1 == layers { out_gain } else { core::f32::consts::SQRT_2 };
+            // An outputs x inputs orthogonal matrix, stored transposed.
             let m = orthogonal_matrix(w[1], w[0], rng);
-            params.extend(m.into_iter().map(|x| x * gain));
+            for j in 0..w[0] {
+                params.extend((0..w[1]).map(|o| m[o * w[0] + j] * gain));
+            }
             params.extend(core::iter::repeat_n(0.0, w[1]));
         }
         Mlp { sizes: sizes.to_vec(), params }
@@ -121,9 +134,12 @@ impl Mlp {
             let bias = &self.params[off + ni * no..off + ni * no + no];
             off += ni * no + no;
             b.clear();
-            for o in 0..no {
-                let s = dot(&w[o * ni..(o + 1) * ni], a) + bias[o];
-                b.push(if l + 1 < layers { tanh(s) } else { s });
+            b.extend_from_slice(bias);
+            for (j, x) in a.iter().enumerate() {
+                axpy(b, *x, &w[j * no..(j + 1) * no]);
+            }
+            if l + 1 < layers {
+                b.iter_mut().for_each(|y| *y = tanh(*y));
             }
             core::mem::swap(a, b);
         }
@@ -151,9 +167,12 @@ impl Mlp {
             for i in 0..n {
                 let xi = &input[i * ni..(i + 1) * ni];
                 let yi = &mut output[i * no..(i + 1) * no];
-                for o in 0..no {
-                    let s = dot(&w[o * ni..(o + 1) * ni], xi) + bias[o];
-                    yi[o] = if l + 1 < layers { tanh(s) } else { s };
+                yi.copy_from_slice(bias);
+                for (j, x) in xi.iter().enumerate() {
+                    axpy(yi, *x, &w[j * no..(j + 1) * no]);
+                }
+                if l + 1 < layers {
+                    yi.iter_mut().for_each(|y| *y = tanh(*y));
                 }
             }
         }
@@ -179,13 +198,9 @@ impl Mlp {
             for i in 0..n {
                 let dy = &grad_a[i * no..(i + 1) * no];
                 let xi = &input[i * ni..(i + 1) * ni];
-                for o in 0..no {
-                    let d = dy[o];
-                    gb[o] += d;
-                    let row = &mut gw[o * ni..(o + 1) * ni];
-                    for (g, x) in row.iter_mut().zip(xi) {
-                        *g += d * x;
-                    }
+                axpy(gb, 1.0, dy);
+                for (j, x) in xi.iter().enumerate() {
+                    axpy(&mut gw[j * no..(j + 1) * no], *x, dy);
                 }
             }
             if l == 0 {
@@ -197,16 +212,9 @@ impl Mlp {
             for i in 0..n {
                 let dy = &grad_a[i * no..(i + 1) * no];
                 let dx = &mut grad_b[i * ni..(i + 1) * ni];
-                for o in 0..no {
-                    let d = dy[o];
-                    let row = &w[o * ni..(o + 1) * ni];
-                    for (g, p) in dx.iter_mut().zip(row) {
-                        *g += d * p;
-                    }
-                }
                 let a = &input[i * ni..(i + 1) * ni];
-                for (g, y) in dx.iter_mut().zip(a) {
-                    *g *= 1.0 - y * y;
+                for j in 0..ni {
+                    dx[j] = dot(&w[j * no..(j + 1) * no], dy) * (1.0 - a[j] * a[j]);
                 }
             }
             core::mem::swap(grad_a, grad_b);

@@ -553,6 +553,7 @@ pub struct Trainer<E: Environment> {
     workers: Vec<Worker<E>>,
     rng: EnvRng,
     batch: Batch,
+    collected: bool,
 }
 
 #[derive(Default)]
@@ -639,7 +640,7 @@ impl<E: Environment> Trainer<E> {
                 xbuf: vec![0.0; o],
             });
         }
-        Ok(Trainer { state, workers, rng, batch: Batch::default() })
+        Ok(Trainer { state, workers, rng, batch: Batch::default(), collected: false })
     }
 
     /// The training state (to save).
@@ -674,6 +675,13 @@ impl<E: Environment> Trainer<E> {
 
     /// One rollout and one update. Returns its statistics.
     pub fn update(&mut self) -> Result<UpdateStats, Error> {
+        self.collect()?;
+        self.learn()
+    }
+
+    /// The rollout half of [`Trainer::update`]: steps every env `num_steps` times and builds the
+    /// batch (advantages and returns included).
+    pub fn collect(&mut self) -> Result<(), Error> {
         let cfg = self.state.config.clone();
         let (o, a, t) =
             (self.state.policy.observation_size(), self.state.policy.action_count(), cfg.num_steps);
@@ -778,6 +786,21 @@ impl<E: Environment> Trainer<E> {
                 b.returns[i * t + k] = a + v;
             }
         }
+        self.collected = true;
+        Ok(())
+    }
+
+    /// The learning half of [`Trainer::update`]: the epochs over the batch of the last
+    /// [`Trainer::collect`], then the statistics.
+    pub fn learn(&mut self) -> Result<UpdateStats, Error> {
+        if !self.collected {
+            return Err(Error::invalid("learn", "needs a batch: call collect first"));
+        }
+        self.collected = false;
+        let cfg = self.state.config.clone();
+        let (o, a, t) =
+            (self.state.policy.observation_size(), self.state.policy.action_count(), cfg.num_steps);
+        let n = cfg.num_envs * t;
         let mut stats = self.optimise(&cfg, o, a)?;
         self.state.updates += 1;
         self.state.global_step += n as u64;

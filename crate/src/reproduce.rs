@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use pushwork::eval::{median, EvalOptions, EvalReport};
 use pushwork::policy_file::{write_atomically, PolicyFile};
 use pushwork::ppo::UpdateStats;
-use pushwork::tasks::{Layout, TaskConfig};
+use pushwork::tasks::TaskConfig;
 use pushwork::{CostVariant, Error};
 
 use crate::cli::{eval_file, train, TrainArgs};
@@ -71,26 +71,6 @@ struct Run {
     report: EvalReport,
 }
 
-/// The mass task restricted to configuration `k`: the 8 of FACTS, then seeded random turns.
-pub fn mass_configuration(k: usize) -> TaskConfig {
-    let base = TaskConfig::mass();
-    let (robot, boxes) = if k < base.configuration_count() {
-        base.configuration(k)
-            .unwrap_or_else(|_| (base.robot_start, base.boxes.iter().map(|b| b.start).collect()))
-    } else {
-        // A heading from the configuration's index, golden-ratio spaced, and a swap by parity.
-        let h = ((k as f64 * 0.618_033_988_75).fract() * 2.0 - 1.0) * core::f64::consts::PI;
-        base.turned_starts(h, k % 2 == 1)
-    };
-    let mut cfg = base;
-    cfg.robot_start = robot;
-    for (b, p) in cfg.boxes.iter_mut().zip(boxes) {
-        b.start = p;
-    }
-    cfg.layout = Layout::Fixed;
-    cfg
-}
-
 fn run_one(
     task: &'static str,
     variant: CostVariant,
@@ -121,16 +101,17 @@ fn run_one(
         threads: 1,
         start_noise: 0.0,
         shaping: SHAPING,
+        configuration: None,
     };
     let name = format!("{task}-{}-{index}", variant.name());
     let command = format!(
         "pushwork train --task {task} --cost {} --seed {seed} --steps {steps} --shaping {SHAPING}{} --out {}",
         variant.name(),
-        if task == "mass" { format!(" (configuration {index})") } else { String::new() },
+        if task == "mass" { format!(" --configuration {index}") } else { String::new() },
         out.join(format!("{name}.json")).display()
     );
     let (file, history) = if task == "mass" {
-        crate::cli::train_with_task(&args, mass_configuration(index), command, true)?
+        crate::cli::train_with_task(&args, TaskConfig::mass().only_configuration(index)?, command, true)?
     } else {
         train(&args, command, true)?
     };

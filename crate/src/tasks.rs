@@ -312,6 +312,31 @@ impl TaskConfig {
         }
     }
 
+    /// This task restricted to one start configuration, as a fixed layout. Beyond the layout's own
+    /// configurations, index k gives a further turn of the scene (heading spaced by the golden
+    /// ratio, boxes swapped on odd k), so that any number of configurations can be drawn.
+    pub fn only_configuration(&self, k: usize) -> Result<TaskConfig, Error> {
+        let (robot, boxes) = match &self.layout {
+            Layout::Turned { headings } if k >= 2 * headings.len() => {
+                let h = ((k as f64 * 0.618_033_988_749_895).fract() * 2.0 - 1.0) * core::f64::consts::PI;
+                self.turned_starts(h, k % 2 == 1)
+            }
+            Layout::RandomTurn => {
+                let h = ((k as f64 * 0.618_033_988_749_895).fract() * 2.0 - 1.0) * core::f64::consts::PI;
+                self.turned_starts(h, k % 2 == 1)
+            }
+            _ => self.configuration(k)?,
+        };
+        let mut cfg = self.clone();
+        cfg.robot_start = robot;
+        for (b, p) in cfg.boxes.iter_mut().zip(boxes) {
+            b.start = p;
+        }
+        cfg.layout = Layout::Fixed;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
     /// Checks every field, naming the first one at fault.
     pub fn validate(&self) -> Result<(), Error> {
         let r = &self.room;

@@ -108,3 +108,26 @@ fn a_training_state_round_trips_and_resumes() {
     let envs = (0..4).map(|_| Env::named("mass", CostVariant::PushingRunning).unwrap()).collect();
     assert!(Trainer::from_state(envs, t.state().clone()).is_err());
 }
+
+#[test]
+fn evaluation_visits_every_configuration_and_reports_the_metrics() {
+    use pushwork::eval::{evaluate, EvalOptions};
+    let t = short_friction_training(1);
+    let mut rng = <pushwork::env::EnvRng as rand_xoshiro::rand_core::SeedableRng>::seed_from_u64(1);
+    let mass_policy = pushwork::ppo::Policy::new(12, 4, &[16, 16], &mut rng);
+    let opts = EvalOptions { episodes: 16, seed: 5, start_noise: 0.05, trajectories: true };
+    let mut short = TaskConfig::mass();
+    short.max_steps = 20;
+    let r = evaluate(&mass_policy, &short, CostVariant::PushingRunning, &opts).unwrap();
+    assert_eq!(r.runs.len(), 16);
+    assert_eq!(r.configurations.len(), 8);
+    assert!(r.configurations.iter().all(|c| c.episodes == 2), "{:?}", r.configurations);
+    assert!(r.runs.iter().all(|e| e.robot_path.len() == e.summary.steps as usize + 1));
+    // A friction policy does not fit the mass task.
+    assert!(evaluate(t.policy(), &TaskConfig::mass(), CostVariant::None, &opts).is_err());
+    let mut short = TaskConfig::friction();
+    short.max_steps = 10;
+    let r = evaluate(t.policy(), &short, CostVariant::None, &EvalOptions { episodes: 3, ..opts }).unwrap();
+    assert_eq!(r.episodes, 3);
+    assert!(r.configurations.is_empty() && r.heavy_rate.is_nan());
+}
