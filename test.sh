@@ -1,16 +1,25 @@
 #!/usr/bin/env bash
-# Runs every test of pushwork: formatting, lints, the Rust tests, and the wasm32 build.
-# Installs what is missing first (the wasm32 target).
+# Runs every test of pushwork: formatting, lints, the wasm32 build, the Rust tests, the wasm
+# facade under Node, and the browser lab end to end in headless Chromium. Installs what is
+# missing first (wasm32 target, wasm-bindgen-cli, wasm-pack, chromium, the npm packages).
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/setup.sh
 setup_rust
+setup_wasm_tools
+setup_chromium
+setup_node_packages
 
 echo "== cargo fmt --check"
 cargo fmt --all --check
 echo "== cargo clippy"
 cargo clippy --all-targets --locked -- -D warnings
 echo "== wasm32 build of the core"
-cargo build --locked --target wasm32-unknown-unknown -p pushwork
+cargo build --locked --target wasm32-unknown-unknown -p pushwork --lib
 echo "== cargo test"
 cargo test --locked
+echo "== wasm-pack test --node"
+wasm-pack test --node crate --release
+build_pkg
+echo "== end to end in headless Chromium"
+(cd tests && node --test e2e.test.mjs)

@@ -78,7 +78,7 @@ pub struct TrainArgs {
     /// Epochs per update.
     #[arg(long)]
     pub epochs: Option<usize>,
-    /// Entropy coefficient.
+    /// Entropy coefficient (default: the preset's, 0.01; 0.001 for the mass task).
     #[arg(long)]
     pub ent_coef: Option<f32>,
     /// Discount.
@@ -127,6 +127,12 @@ impl TrainArgs {
         set!(minibatch_size, minibatch);
         set!(update_epochs, epochs);
         set!(ent_coef, ent_coef);
+        if self.ent_coef.is_none() && self.task == "mass" && self.preset == "default" {
+            // The mass task's reward is sparse (0 until success): a 0.01 bonus keeps its policy
+            // near uniform (entropy 1.19 of 1.39 after 300k steps, greedy success 0.23), 0.001
+            // lets it converge (entropy 0.08, greedy success 1.00).
+            c.ent_coef = MASS_ENT_COEF;
+        }
         set!(gamma, gamma);
         set!(gae_lambda, gae_lambda);
         set!(clip_coef, clip);
@@ -142,6 +148,9 @@ impl TrainArgs {
         Ok((c, task, CostVariant::parse(&self.cost)?))
     }
 }
+
+/// The default entropy coefficient of the mass task.
+pub const MASS_ENT_COEF: f32 = 0.001;
 
 #[derive(Subcommand)]
 enum Command {
@@ -209,13 +218,18 @@ enum Command {
         /// Print one JSON object instead of text.
         #[arg(long)]
         json: bool,
+        /// Skip the PPO figures.
+        #[arg(long)]
+        skip_ppo: bool,
     },
 }
 
 pub fn main() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Bench { task, steps, soak_steps, seed, json } => bench(&task, steps, soak_steps, seed, json),
+        Command::Bench { task, steps, soak_steps, seed, json, skip_ppo } => {
+            bench(&task, steps, soak_steps, seed, json, skip_ppo)
+        }
         Command::Train { args, out, json, quiet } => train_command(&args, &out, json, quiet),
         Command::Reproduce { quick, out, quiet } => {
             let budget =
@@ -346,6 +360,7 @@ fn bench(
     soak_steps: usize,
     seed: u64,
     as_json: bool,
+    skip_ppo: bool,
 ) -> Result<(), pushwork::Error> {
     let mut report = serde_json::Map::new();
     let mut worst: f64 = 0.0;
@@ -403,7 +418,7 @@ fn bench(
         }
         report.insert(t.to_string(), entry);
     }
-    let ppo = bench_ppo(seed, as_json)?;
+    let ppo = if skip_ppo { serde_json::Value::Null } else { bench_ppo(seed, as_json)? };
     if as_json {
         let out = json!({ "tasks": report, "overhead": worst, "steps": steps, "seed": seed, "ppo": ppo });
         println!("{out}");

@@ -36,6 +36,8 @@ pub mod policy_file;
 pub mod ppo;
 pub mod robot;
 pub mod tasks;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 
 pub use cost::{CostVariant, Normaliser};
 pub use env::{Env, EpisodeSummary, Info, Step, VecEnv};

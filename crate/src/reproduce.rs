@@ -9,7 +9,6 @@ use plotters::prelude::*;
 use pushwork::eval::{median, EvalOptions, EvalReport};
 use pushwork::policy_file::{write_atomically, PolicyFile};
 use pushwork::ppo::UpdateStats;
-use pushwork::tasks::TaskConfig;
 use pushwork::{CostVariant, Error};
 
 use crate::cli::{eval_file, train, TrainArgs};
@@ -57,8 +56,12 @@ impl Budget {
     }
 }
 
-/// Training options shared by every run of the grid (the shipped policies use the same).
+/// Training options shared by every run of the grid (the shipped policies use the same):
+/// potential-based shaping, and the start noise of the evaluation, so that greedy policies meet
+/// the starts they are tested on.
 pub const SHAPING: f64 = 10.0;
+/// Start noise of training and evaluation (m and rad).
+pub const START_NOISE: f64 = 0.05;
 
 /// One run of the grid.
 struct Run {
@@ -99,23 +102,20 @@ fn run_one(
         clip: None,
         hidden: None,
         threads: 1,
-        start_noise: 0.0,
+        start_noise: START_NOISE,
         shaping: SHAPING,
-        configuration: None,
+        configuration: (task == "mass").then_some(index),
     };
     let name = format!("{task}-{}-{index}", variant.name());
     let command = format!(
-        "pushwork train --task {task} --cost {} --seed {seed} --steps {steps} --shaping {SHAPING}{} --out {}",
+        "pushwork train --task {task} --cost {} --seed {seed} --steps {steps} --shaping {SHAPING} --start-noise {START_NOISE}{} --out {}",
         variant.name(),
         if task == "mass" { format!(" --configuration {index}") } else { String::new() },
         out.join(format!("{name}.json")).display()
     );
-    let (file, history) = if task == "mass" {
-        crate::cli::train_with_task(&args, TaskConfig::mass().only_configuration(index)?, command, true)?
-    } else {
-        train(&args, command, true)?
-    };
-    let opts = EvalOptions { episodes: budget.episodes, seed: 1000, ..EvalOptions::default() };
+    let (file, history) = train(&args, command, true)?;
+    let opts =
+        EvalOptions { episodes: budget.episodes, seed: 1000, start_noise: START_NOISE, trajectories: false };
     let report = eval_file(&file, &opts)?;
     let io = |e: std::io::Error| Error::Parse { what: "results", message: e.to_string() };
     file.write(&out.join(format!("{name}.json"))).map_err(io)?;

@@ -1,5 +1,6 @@
 //! The env contract: reset/step, reward rules, termination, metrics, errors, determinism, the
 //! vectorised env, and a short soak.
+#![cfg(not(target_arch = "wasm32"))]
 
 use pushwork::env::{rollout_digest, EnvRng, RewardCase};
 use pushwork::floor::V2;

@@ -1,5 +1,6 @@
 //! The physics against closed forms: sliding, spinning, breakaway, straddling, tunnelling,
 //! substep convergence, and exact work against the paper's E(t).
+#![cfg(not(target_arch = "wasm32"))]
 
 use pushwork::cost::{lever_integral, pushing_energy};
 use pushwork::floor::{Floor, GRAVITY, V2};

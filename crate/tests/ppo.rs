@@ -1,5 +1,6 @@
 //! PPO end to end: CartPole is solved, training is deterministic whatever the thread count, a
 //! training state survives serde, and policy files are reproducible.
+#![cfg(not(target_arch = "wasm32"))]
 
 use pushwork::cartpole::CartPole;
 use pushwork::policy_file::PolicyFile;

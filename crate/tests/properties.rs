@@ -1,5 +1,6 @@
 //! Property tests: random valid configs and action sequences never break the env, and no input
 //! crashes the config parser.
+#![cfg(not(target_arch = "wasm32"))]
 
 use proptest::prelude::*;
 use pushwork::tasks::TaskConfig;
