@@ -14,6 +14,8 @@ echo "== cargo fmt --check"
 cargo fmt --all --check
 echo "== cargo clippy"
 cargo clippy --all-targets --locked -- -D warnings
+echo "== clippy for wasm32 (the facade)"
+cargo clippy --locked --target wasm32-unknown-unknown -p pushwork --lib --tests --release -- -D warnings
 echo "== wasm32 build of the core"
 cargo build --locked --target wasm32-unknown-unknown -p pushwork --lib
 echo "== cargo test"

@@ -63,7 +63,7 @@ test('the shipped cost-aware policy pushes the box to the goal (friction task)',
   await page.waitForFunction(() => document.getElementById('status-a').textContent.includes('success'), null, { timeout: 60000 });
   await page.uncheck('#fast');
   mkdirSync(SHOTS, { recursive: true });
-  await page.screenshot({ path: path.join(SHOTS, 'friction.png') });
+  await page.screenshot({ path: path.join(SHOTS, 'friction.png'), fullPage: true });
   console.log(`screenshot: ${path.join(SHOTS, 'friction.png')}`);
 });
 
@@ -109,7 +109,7 @@ test('the mass task runs and renders', async () => {
   await page.uncheck('#fast');
   await page.click('#evaluate');
   await page.waitForFunction(() => document.getElementById('eval-status').textContent.includes('success'), null, { timeout: 60000 });
-  await page.screenshot({ path: path.join(SHOTS, 'mass.png') });
+  await page.screenshot({ path: path.join(SHOTS, 'mass.png'), fullPage: true });
   console.log(`screenshot: ${path.join(SHOTS, 'mass.png')}`);
   assert.deepEqual(consoleErrors, []);
 });

@@ -353,6 +353,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(not(target_arch = "wasm32"))]
     fn atomic_write_leaves_no_partial_file() {
         let dir = std::env::temp_dir().join(format!("pushwork-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

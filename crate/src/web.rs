@@ -20,6 +20,24 @@ fn to_js<T: Serialize>(x: &T) -> Result<JsValue, JsError> {
     x.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(|e| JsError::new(&e.to_string()))
 }
 
+/// serde-wasm-bindgen reads only the fields it knows, so a misspelt option would pass silently:
+/// reject keys outside `allowed`, naming them.
+fn check_keys(v: &JsValue, allowed: &[&str], what: &'static str) -> Result<(), JsError> {
+    if !v.is_object() {
+        return Err(js(Error::Parse { what, message: "must be an object".into() }));
+    }
+    for k in js_sys::Object::keys(&js_sys::Object::from(v.clone())).iter() {
+        let k = k.as_string().unwrap_or_default();
+        if !allowed.contains(&k.as_str()) {
+            return Err(js(Error::Parse {
+                what,
+                message: format!("unknown option `{k}` (known: {})", allowed.join(", ")),
+            }));
+        }
+    }
+    Ok(())
+}
+
 fn from_js<T: for<'de> Deserialize<'de>>(v: JsValue, what: &'static str) -> Result<T, JsError> {
     serde_wasm_bindgen::from_value(v).map_err(|e| js(Error::Parse { what, message: e.to_string() }))
 }
@@ -98,6 +116,11 @@ impl JsEnv {
         let opts: EnvOptions = if options.is_undefined() || options.is_null() {
             EnvOptions::default()
         } else {
+            check_keys(
+                &options,
+                &["cost", "config", "muBelow", "muAbove", "masses", "startNoise"],
+                "env options",
+            )?;
             from_js(options, "env options")?
         };
         let (cfg, cost) = task_from(task, &opts).map_err(js)?;
@@ -348,6 +371,11 @@ impl JsTrainer {
         let o: TrainerOptions = if options.is_undefined() || options.is_null() {
             TrainerOptions::default()
         } else {
+            check_keys(
+                &options,
+                &["task", "cost", "seed", "steps", "configuration", "startNoise", "shaping", "ppo"],
+                "trainer options",
+            )?;
             from_js(options, "trainer options")?
         };
         if !(o.seed.is_finite() && o.seed >= 0.0) {
