@@ -78,6 +78,27 @@ const chrome = await page.evaluate(async (steps) => {
   out.pane = pane.id;
   return out;
 }, STEPS);
+// Optionally: how long the friction task takes to learn in the tab to 80% success (the page's own
+// trainer settings: 8 envs, shaping 10, start noise 0.05).
+let learn = null;
+if (process.argv.includes('--learn')) {
+  const cost = process.argv.includes('--learn-cost') ? process.argv[process.argv.indexOf('--learn-cost') + 1] : 'none';
+  learn = await page.evaluate(async (cost) => {
+    const m = await import('../pkg/pushwork.js');
+    const trainer = new m.Trainer({ task: 'friction', cost, steps: 1e6, seed: 1 });
+    const t = performance.now();
+    const window = [];
+    while (true) {
+      const p = trainer.run(1);
+      if (!Number.isNaN(p.successRate)) window.push(p.successRate);
+      if (window.length > 5) window.shift();
+      const mean = window.reduce((a, b) => a + b, 0) / Math.max(1, window.length);
+      if ((window.length === 5 && mean >= 0.8) || p.done) {
+        return { cost, seconds: (performance.now() - t) / 1000, steps: p.steps, success: mean };
+      }
+    }
+  }, cost);
+}
 await browser.close();
 server.kill();
 
@@ -90,10 +111,12 @@ const result = {
   env: rows,
   training: { native_one_thread: nativeTrain, chromium: chrome.train, ratio: chrome.train / nativeTrain },
   frame_us: chrome.frameUs,
+  learn,
 };
 for (const r of rows) {
   console.log(`${r.task}: native ${r.native.toFixed(0)} steps/s, Node wasm ${r.node.toFixed(0)} (x${r.node_slowdown.toFixed(2)} slower), Chromium ${r.chromium.toFixed(0)} (x${r.chromium_slowdown.toFixed(2)} slower)`);
 }
 console.log(`training: native one thread ${nativeTrain.toFixed(0)} steps/s, Chromium ${chrome.train.toFixed(0)} steps/s (ratio ${result.training.ratio.toFixed(2)})`);
 console.log(`frame cost (policy + step): ${chrome.frameUs.toFixed(1)} us`);
+if (learn) console.log(`friction task (${learn.cost}) learnt in the tab to ${learn.success.toFixed(2)} success (mean of 5 updates) in ${learn.steps} steps, ${learn.seconds.toFixed(0)} s`);
 console.log(JSON.stringify(result));
