@@ -316,16 +316,16 @@ impl TaskConfig {
     /// configurations, index k gives a further turn of the scene (heading spaced by the golden
     /// ratio, boxes swapped on odd k), so that any number of configurations can be drawn.
     pub fn only_configuration(&self, k: usize) -> Result<TaskConfig, Error> {
-        let (robot, boxes) = match &self.layout {
-            Layout::Turned { headings } if k >= 2 * headings.len() => {
-                let h = ((k as f64 * 0.618_033_988_749_895).fract() * 2.0 - 1.0) * core::f64::consts::PI;
-                self.turned_starts(h, k % 2 == 1)
-            }
-            Layout::RandomTurn => {
-                let h = ((k as f64 * 0.618_033_988_749_895).fract() * 2.0 - 1.0) * core::f64::consts::PI;
-                self.turned_starts(h, k % 2 == 1)
-            }
-            _ => self.configuration(k)?,
+        let beyond = match &self.layout {
+            Layout::Turned { headings } => k >= 2 * headings.len(),
+            Layout::RandomTurn => true,
+            Layout::Fixed => false,
+        };
+        let (robot, boxes) = if beyond {
+            let h = ((k as f64 * 0.618_033_988_749_895).fract() * 2.0 - 1.0) * core::f64::consts::PI;
+            self.turned_starts(h, k % 2 == 1)
+        } else {
+            self.configuration(k)?
         };
         let mut cfg = self.clone();
         cfg.robot_start = robot;
@@ -585,6 +585,18 @@ mod tests {
         assert!(
             matches!(cfg.validate(), Err(Error::InvalidConfig { field, .. }) if field == "boxes[1].start")
         );
+    }
+
+    #[test]
+    fn only_configuration_fixes_the_layout() {
+        let mass = TaskConfig::mass();
+        let c3 = mass.only_configuration(3).unwrap();
+        assert_eq!(c3.layout, Layout::Fixed);
+        let (r, b) = mass.configuration(3).unwrap();
+        assert_eq!((c3.robot_start, c3.boxes[0].start, c3.boxes[1].start), (r, b[0], b[1]));
+        let c9 = mass.only_configuration(9).unwrap();
+        assert!(c9.boxes[0].start != mass.boxes[1].start && c9.validate().is_ok());
+        assert!(TaskConfig::friction().only_configuration(1).is_err());
     }
 
     #[test]
