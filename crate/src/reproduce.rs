@@ -275,7 +275,14 @@ fn figure_curves(runs: &[Run], task: &str, path: &Path) -> Result<(), Box<dyn st
         .x_label_area_size(35)
         .y_label_area_size(50)
         .build_cartesian_2d(0.0..max_x, 0.0..max_e * 1.1)?;
-    chart.configure_mesh().x_desc("environment steps").y_desc("pushing energy E (J)").draw()?;
+    let steps_label = |x: &f64| format!("{:.0}k", x / 1000.0);
+    chart
+        .configure_mesh()
+        .x_labels(6)
+        .x_label_formatter(&steps_label)
+        .x_desc("environment steps")
+        .y_desc("pushing energy E (J)")
+        .draw()?;
     for (v, c) in &energy_curves {
         let col = colour(*v);
         chart
@@ -290,7 +297,13 @@ fn figure_curves(runs: &[Run], task: &str, path: &Path) -> Result<(), Box<dyn st
         .x_label_area_size(35)
         .y_label_area_size(50)
         .build_cartesian_2d(0.0..max_x, 0.0..1.05)?;
-    chart.configure_mesh().x_desc("environment steps").y_desc("success rate").draw()?;
+    chart
+        .configure_mesh()
+        .x_labels(6)
+        .x_label_formatter(&steps_label)
+        .x_desc("environment steps")
+        .y_desc("success rate")
+        .draw()?;
     for &v in &variants {
         let rs: Vec<&Run> = mine.iter().copied().filter(|r| r.variant == v).collect();
         let col = colour(v);
