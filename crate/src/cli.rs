@@ -349,11 +349,6 @@ fn best(xs: &[f64]) -> f64 {
     xs.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
-fn median(xs: &mut [f64]) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    xs[xs.len() / 2]
-}
-
 fn bench(
     task: &str,
     steps: usize,
@@ -384,7 +379,7 @@ fn bench(
         }
         let (us_ours, us_bare) = (best(&ours), best(&bares));
         let overhead = us_ours / us_bare;
-        let overhead_median = median(&mut ratios);
+        let overhead_median = pushwork::eval::median(&ratios);
         let secs = us_ours * substeps * 1e-6;
         let steps_per_second = 1.0 / secs;
         worst = worst.max(overhead);

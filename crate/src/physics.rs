@@ -37,12 +37,16 @@ impl Role {
             Role::Box(i) => 16 + i as u128,
         }
     }
-    fn decode(x: u128) -> Role {
+    /// The role of a collider's user data; None for data this world did not write.
+    fn decode(x: u128) -> Option<Role> {
         match x {
-            1 => Role::Wall,
-            2 => Role::Obstacle,
-            3 => Role::Robot,
-            n => Role::Box((n - 16) as usize),
+            1 => Some(Role::Wall),
+            2 => Some(Role::Obstacle),
+            3 => Some(Role::Robot),
+            n if (16..16 + crate::tasks::MAX_BOXES as u128).contains(&n) => {
+                Some(Role::Box((n - 16) as usize))
+            }
+            _ => None,
         }
     }
 }
@@ -377,9 +381,9 @@ impl World {
                 continue;
             }
             match Role::decode(self.other_role(pair, self.robot_collider)) {
-                Role::Wall | Role::Obstacle => out.robot_hit = true,
-                Role::Box(i) => self.box_steps[i].pushed = true,
-                Role::Robot => {}
+                Some(Role::Wall | Role::Obstacle) => out.robot_hit = true,
+                Some(Role::Box(i)) => self.box_steps[i].pushed = true,
+                Some(Role::Robot) | None => {}
             }
         }
         for (i, bx) in self.boxes.iter().enumerate() {
@@ -388,9 +392,9 @@ impl World {
                     continue;
                 }
                 match Role::decode(self.other_role(pair, bx.collider)) {
-                    Role::Wall | Role::Obstacle => self.box_steps[i].hit_wall = true,
-                    Role::Box(_) => self.box_steps[i].hit_box = true,
-                    Role::Robot => {}
+                    Some(Role::Wall | Role::Obstacle) => self.box_steps[i].hit_wall = true,
+                    Some(Role::Box(_)) => self.box_steps[i].hit_box = true,
+                    Some(Role::Robot) | None => {}
                 }
             }
         }

@@ -750,8 +750,7 @@ impl<E: Environment> Trainer<E> {
         }
         if cfg.normalize_rewards {
             for w in &self.workers {
-                let r: Vec<f32> = w.returns_seen.clone();
-                self.state.ret_rms.update(&r, t);
+                self.state.ret_rms.update(&w.returns_seen, t);
             }
         }
         // The batch, env-major.
@@ -992,9 +991,48 @@ pub fn sample_loss(
     kl_coef: f32,
 ) -> SampleLoss {
     let a = logits.len();
-    let mut p = vec![0.0f32; a];
-    softmax(logits, &mut p);
-    let logp: Vec<f32> = p.iter().map(|x| libm::logf(x.max(1e-30))).collect();
+    let (mut p, mut logp, mut d_logits) = (vec![0.0f32; a], vec![0.0f32; a], vec![0.0f32; a]);
+    let mut s = sample_loss_into(
+        logits,
+        value,
+        action,
+        old_logp,
+        old_probs,
+        old_value,
+        advantage,
+        ret,
+        cfg,
+        kl_coef,
+        &mut p,
+        &mut logp,
+        &mut d_logits,
+    );
+    s.d_logits = d_logits;
+    s
+}
+
+/// [`sample_loss`] with the caller's buffers (`p`, `logp` and the output `d_logits`, one slot per
+/// action), so that the update loop allocates nothing per sample; `d_logits` of the result is empty.
+#[allow(clippy::too_many_arguments)]
+fn sample_loss_into(
+    logits: &[f32],
+    value: f32,
+    action: usize,
+    old_logp: f32,
+    old_probs: &[f32],
+    old_value: f32,
+    advantage: f32,
+    ret: f32,
+    cfg: &PpoConfig,
+    kl_coef: f32,
+    p: &mut [f32],
+    logp: &mut [f32],
+    d_logits: &mut [f32],
+) -> SampleLoss {
+    softmax(logits, p);
+    for (l, x) in logp.iter_mut().zip(p.iter()) {
+        *l = libm::logf(x.max(1e-30));
+    }
     let logratio = logp[action] - old_logp;
     let ratio = libm::expf(logratio);
     let c = cfg.clip_coef;
@@ -1004,13 +1042,15 @@ pub fn sample_loss(
     // d pg / d logp_a: the unclipped branch, unless the clipped one is the max and binds.
     let binds = k > u && (ratio < 1.0 - c || ratio > 1.0 + c);
     let d_logp = if binds { 0.0 } else { -advantage * ratio };
-    let entropy: f32 = -p.iter().zip(&logp).map(|(p, l)| p * l).sum::<f32>();
-    let kl: f32 =
-        old_probs.iter().zip(&logp).map(|(q, l)| if *q > 0.0 { q * (libm::logf(*q) - l) } else { 0.0 }).sum();
-    let mut d_logits = vec![0.0f32; a];
-    for j in 0..a {
+    let entropy: f32 = -p.iter().zip(logp.iter()).map(|(p, l)| p * l).sum::<f32>();
+    let kl: f32 = old_probs
+        .iter()
+        .zip(logp.iter())
+        .map(|(q, l)| if *q > 0.0 { q * (libm::logf(*q) - l) } else { 0.0 })
+        .sum();
+    for (j, d) in d_logits.iter_mut().enumerate() {
         let onehot = if j == action { 1.0 } else { 0.0 };
-        d_logits[j] = d_logp * (onehot - p[j])
+        *d = d_logp * (onehot - p[j])
             + cfg.ent_coef * p[j] * (logp[j] + entropy)
             + kl_coef * (p[j] - old_probs[j]);
     }
@@ -1035,7 +1075,7 @@ pub fn sample_loss(
         kl,
         approx_kl: (ratio - 1.0) - logratio,
         clipped: (ratio - 1.0).abs() > c,
-        d_logits,
+        d_logits: Vec::new(),
         d_value: cfg.vf_coef * d_v,
     }
 }
@@ -1075,8 +1115,10 @@ fn chunk_gradients(
         samples: k,
     };
     let inv = 1.0 / mb as f32;
+    let (mut p, mut logp) = (vec![0.0f32; a], vec![0.0f32; a]);
     for (j, &i) in chunk.iter().enumerate() {
-        let s = sample_loss(
+        let d = &mut d_logits[j * a..(j + 1) * a];
+        let s = sample_loss_into(
             &logits[j * a..(j + 1) * a],
             values[j],
             b.actions[i] as usize,
@@ -1087,10 +1129,11 @@ fn chunk_gradients(
             b.returns[i],
             cfg,
             kl_coef,
+            &mut p,
+            &mut logp,
+            d,
         );
-        for q in 0..a {
-            d_logits[j * a + q] = s.d_logits[q] * inv;
-        }
+        d.iter_mut().for_each(|x| *x *= inv);
         d_values[j] = s.d_value * inv;
         r.pg_loss += s.pg as f64;
         r.v_loss += s.v as f64;

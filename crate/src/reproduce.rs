@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use plotters::prelude::*;
 use pushwork::eval::{median, EvalOptions, EvalReport};
-use pushwork::policy_file::{write_atomically, PolicyFile};
+use pushwork::policy_file::write_atomically;
 use pushwork::ppo::UpdateStats;
 use pushwork::{CostVariant, Error};
 
@@ -69,7 +69,6 @@ struct Run {
     variant: CostVariant,
     /// Seed (friction) or configuration (mass).
     index: usize,
-    file: PolicyFile,
     history: Vec<UpdateStats>,
     report: EvalReport,
 }
@@ -119,7 +118,7 @@ fn run_one(
     let report = eval_file(&file, &opts)?;
     let io = |e: std::io::Error| Error::Parse { what: "results", message: e.to_string() };
     file.write(&out.join(format!("{name}.json"))).map_err(io)?;
-    Ok(Run { task, variant, index, file, history, report })
+    Ok(Run { task, variant, index, history, report })
 }
 
 /// Runs the grid into `out`: policies and metrics per run, `summary.csv`, `curves.csv`, four SVG
@@ -214,7 +213,6 @@ fn write_tables(runs: &[Run], out: &Path) -> std::io::Result<()> {
                 s.mean_return
             );
         }
-        let _ = &r.file;
     }
     write_atomically(&out.join("summary.csv"), summary.as_bytes())?;
     write_atomically(&out.join("curves.csv"), curves.as_bytes())

@@ -452,9 +452,7 @@ impl JsTrainer {
 
     fn file(&self) -> PolicyFile {
         let cmd = format!("trained in the pushwork lab (task {}, cost {})", self.task.name, self.cost.name());
-        let mut f = PolicyFile::from_trainer(&self.trainer, &self.task, self.cost, cmd);
-        f.command = f.command.replace('\n', " ");
-        f
+        PolicyFile::from_trainer(&self.trainer, &self.task, self.cost, cmd)
     }
 
     /// Saves the whole training (networks, optimiser, statistics, normalisers) as JSON text.
