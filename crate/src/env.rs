@@ -9,7 +9,7 @@ use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
-use crate::cost::{pushing_energy, CostVariant, Normaliser, StepEnergy};
+use crate::cost::{lever_integral, pushing_energy, CostVariant, Normaliser, StepEnergy};
 use crate::error::Error;
 use crate::floor::{Footprint, V2};
 use crate::physics::World;
@@ -32,7 +32,7 @@ pub enum RewardCase {
     Success,
     /// The robot touched a wall or obstacle.
     Collision,
-    /// The robot pushed a box (friction task).
+    /// The robot pushed a box (touched it and moved it by `min_push_travel` or more; friction task).
     Push,
     /// Anything else.
     #[default]
@@ -54,7 +54,7 @@ pub struct Info {
     pub step_cost: f64,
     /// The episode cost c(tau), on the step that ends a successful episode.
     pub episode_cost: Option<f64>,
-    /// Did the robot touch a box?
+    /// Did the robot push a box: touch it and move it by at least the task's `min_push_travel`?
     pub pushing: bool,
     /// Was this a collision step?
     pub collision: bool,
@@ -453,7 +453,11 @@ impl Env {
                 e.pushing += pushing_energy(mu, b.mass, b.size_x, b.size_y, dx, st.rotation);
             }
             e.exact += st.exact_work;
-            pushing |= st.pushed;
+            if st.pushed {
+                let travel =
+                    dx + st.rotation.abs() * lever_integral(b.size_x, b.size_y) / (b.size_x * b.size_y);
+                pushing |= travel >= cfg.min_push_travel;
+            }
             box_collision |= st.hit_wall || st.hit_box;
             self.recorder.path_length[i] += dx;
             self.recorder.low_band_length[i] += low_band_part(start.centre, end.centre, cfg.floor.split_y);

@@ -9,6 +9,7 @@ use plotters::prelude::*;
 use pushwork::eval::{median, EvalOptions, EvalReport};
 use pushwork::policy_file::write_atomically;
 use pushwork::ppo::UpdateStats;
+use pushwork::tasks::training_shaping;
 use pushwork::{CostVariant, Error};
 
 use crate::cli::{eval_file, train, TrainArgs};
@@ -56,11 +57,9 @@ impl Budget {
     }
 }
 
-/// Training options shared by every run of the grid (the shipped policies use the same):
-/// potential-based shaping, and the start noise of the evaluation, so that greedy policies meet
-/// the starts they are tested on.
-pub const SHAPING: f64 = 10.0;
-/// Start noise of training and evaluation (m and rad).
+/// Start noise of training and evaluation (m and rad), shared by every run of the grid (the shipped
+/// policies use the same, with the task's `training_shaping`), so that greedy policies meet the
+/// starts they are tested on.
 pub const START_NOISE: f64 = 0.05;
 
 /// One run of the grid.
@@ -102,13 +101,14 @@ fn run_one(
         hidden: None,
         threads: 1,
         start_noise: START_NOISE,
-        shaping: SHAPING,
+        shaping: training_shaping(task),
         configuration: (task == "mass").then_some(index),
     };
     let name = format!("{task}-{}-{index}", variant.name());
     let command = format!(
-        "pushwork train --task {task} --cost {} --seed {seed} --steps {steps} --shaping {SHAPING} --start-noise {START_NOISE}{} --out {}",
+        "pushwork train --task {task} --cost {} --seed {seed} --steps {steps} --shaping {} --start-noise {START_NOISE}{} --out {}",
         variant.name(),
+        training_shaping(task),
         if task == "mass" { format!(" --configuration {index}") } else { String::new() },
         out.join(format!("{name}.json")).display()
     );
@@ -431,13 +431,15 @@ fn write_report(runs: &[Run], budget: &Budget, secs: f64) -> String {
     let _ = writeln!(s, "# pushwork reproduce\n");
     let _ = writeln!(
         s,
-        "Grid: friction task over {} seeds ({} steps per run), mass task over {} configurations ({} steps per run), variants {}; {} greedy evaluation episodes per run (start noise 0.05). Training used potential-based shaping k = {SHAPING}. Wall time {:.0} s.\n",
+        "Grid: friction task over {} seeds ({} steps per run), mass task over {} configurations ({} steps per run), variants {}; {} greedy evaluation episodes per run (start noise 0.05). Training used potential-based shaping k = {} (friction) and {} (mass). Wall time {:.0} s.\n",
         budget.seeds,
         budget.friction_steps,
         budget.configurations,
         budget.mass_steps,
         budget.variants.iter().map(|v| v.name()).collect::<Vec<_>>().join(", "),
         budget.episodes,
+        training_shaping("friction"),
+        training_shaping("mass"),
         secs
     );
     let _ = writeln!(s, "## Per variant (mean over runs)\n");

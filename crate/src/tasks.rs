@@ -178,10 +178,35 @@ pub struct TaskConfig {
     pub fixed_bounds: FixedBounds,
     /// Weight k of an optional potential-based shaping term `Phi(s') - Phi(s)` added to the reward,
     /// with `Phi = -k x` the distance (m) still to go: box 0 to the goal region, or the farthest box
-    /// to the circle's edge. Potential-based shaping leaves the optimal policies unchanged (Ng et
-    /// al. 1999) and only speeds up exploration (default: 0, the paper's reward exactly).
+    /// to the circle's edge. For the undiscounted return this is potential-based shaping, which
+    /// leaves the optimal policies unchanged (Ng et al. 1999); under a discount gamma it differs from
+    /// `gamma Phi(s') - Phi(s)` by `(1 - gamma) Phi(s')`, a small extra charge on the distance still
+    /// to go (0.1 x the distance per step at k = 10, gamma = 0.99), the same for every cost variant
+    /// (default: 0, the paper's reward exactly).
     #[serde(default)]
     pub shaping: f64,
+    /// A step counts as the robot pushing a box (the reward's `push` case) only if the robot
+    /// touches the box and the box's footprint travels at least this far (m), measured as the
+    /// paper's energy measures it: `|dx| + |dtheta| I(X, Y)/(X Y)`. Otherwise a robot that rests
+    /// against a box, or wiggles it by micrometres, "pushes" at E(t) ~ 0 and so at zero cost for ever,
+    /// which beats finishing under running bounds (default: 0.005, a tenth of a full-speed step).
+    #[serde(default = "default_min_push_travel")]
+    pub min_push_travel: f64,
+}
+
+fn default_min_push_travel() -> f64 {
+    0.005
+}
+
+/// The shaping weight k that the reproduce grid, the shipped policies and the lab's trainer use
+/// (measured, README *Training recipe*): 10 for the friction task (success reward 10), 30 for the
+/// mass task (success reward 100; with k = 10 two of ten configurations never learnt to finish).
+pub fn training_shaping(task: &str) -> f64 {
+    if task == "mass" {
+        30.0
+    } else {
+        10.0
+    }
 }
 
 /// The room of OpenRooms scene0420_01.
@@ -217,6 +242,7 @@ impl TaskConfig {
             start_noise: 0.0,
             fixed_bounds: FixedBounds::default(),
             shaping: 0.0,
+            min_push_travel: default_min_push_travel(),
         }
     }
 
@@ -428,6 +454,7 @@ impl TaskConfig {
         }
         check_range("start_noise", self.start_noise, 0.0, 1.0)?;
         check_range("shaping", self.shaping, 0.0, 100.0)?;
+        check_range("min_push_travel", self.min_push_travel, 0.0, 1.0)?;
         check_range("fixed_bounds.step", self.fixed_bounds.step, 1e-9, 1e9)?;
         check_range("fixed_bounds.episode", self.fixed_bounds.episode, 1e-9, 1e12)?;
         if self.fixed_bounds.step <= 0.0 || self.fixed_bounds.episode <= 0.0 {
@@ -551,6 +578,10 @@ mod tests {
             assert_eq!(TaskConfig::from_json(&json).unwrap(), cfg);
         }
         assert_eq!(TaskConfig::mass().configuration_count(), 8);
+        // A config written before `min_push_travel` existed loads with its default.
+        let mut old: serde_json::Value = serde_json::to_value(TaskConfig::friction()).unwrap();
+        old.as_object_mut().unwrap().remove("min_push_travel");
+        assert_eq!(TaskConfig::from_json(&old.to_string()).unwrap().min_push_travel, 0.005);
         assert!(matches!(TaskConfig::named("stairs"), Err(Error::UnknownName { .. })));
     }
 
@@ -571,6 +602,8 @@ mod tests {
             (Box::new(|c| c.substeps = 0), "substeps"),
             (Box::new(|c| c.robot.mass = f64::INFINITY), "robot.mass"),
             (Box::new(|c| c.max_steps = 0), "max_steps"),
+            (Box::new(|c| c.min_push_travel = f64::NAN), "min_push_travel"),
+            (Box::new(|c| c.min_push_travel = -0.001), "min_push_travel"),
         ];
         for (mutate, field) in cases {
             let mut cfg = TaskConfig::friction();

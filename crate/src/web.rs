@@ -308,7 +308,8 @@ struct TrainerOptions {
     steps: f64,
     configuration: Option<usize>,
     start_noise: f64,
-    shaping: f64,
+    /// Default: `tasks::training_shaping(task)`.
+    shaping: Option<f64>,
     ppo: Option<PpoConfig>,
 }
 
@@ -321,7 +322,7 @@ impl Default for TrainerOptions {
             steps: 200_000.0,
             configuration: None,
             start_noise: 0.05,
-            shaping: 10.0,
+            shaping: None,
             ppo: None,
         }
     }
@@ -365,7 +366,8 @@ pub struct JsTrainer {
 
 #[wasm_bindgen(js_class = Trainer)]
 impl JsTrainer {
-    /// `new Trainer({ task, cost, seed, steps, configuration, startNoise, shaping, ppo })`.
+    /// `new Trainer({ task, cost, seed, steps, configuration, startNoise, shaping, ppo })`; `shaping`
+    /// defaults to the task's `training_shaping`, the other defaults are `TrainerOptions::default`.
     #[wasm_bindgen(constructor)]
     pub fn new(options: JsValue) -> Result<JsTrainer, JsError> {
         let o: TrainerOptions = if options.is_undefined() || options.is_null() {
@@ -389,7 +391,7 @@ impl JsTrainer {
             task = task.only_configuration(k).map_err(js)?;
         }
         task.start_noise = o.start_noise;
-        task.shaping = o.shaping;
+        task.shaping = o.shaping.unwrap_or_else(|| crate::tasks::training_shaping(&o.task));
         task.validate().map_err(js)?;
         let cost = CostVariant::parse(&o.cost).map_err(js)?;
         let mut ppo = o.ppo.unwrap_or_else(|| {

@@ -11,7 +11,7 @@ use rand_xoshiro::rand_core::{Rng, SeedableRng};
 /// Golden digests of `rollout_digest(task, pushing-running, 7, 3000)`. They pin the simulation bit
 /// for bit: the wasm build must reproduce them (issue: wasm facade). A change of physics or
 /// reward that alters them is deliberate and updates them here.
-const GOLDEN_FRICTION: u64 = 0x219d_6c8f_eaa6_6790;
+const GOLDEN_FRICTION: u64 = 0xa404_28ae_88f7_29dc;
 const GOLDEN_MASS: u64 = 0x44fe_7c1c_f1fb_ef6f;
 
 #[test]
@@ -99,6 +99,40 @@ fn cost_weights_the_pushing_reward() {
     }
     assert!(saw > 10);
     assert!(env.normaliser().step.count == 30 && env.normaliser().step.max > 0.0);
+}
+
+/// Resting against the box, or wiggling it by micrometres, is not pushing: such steps get the idle
+/// reward, else "pushing" at E(t) ~ 0 would be free for ever under running bounds.
+#[test]
+fn touching_without_moving_the_box_is_not_pushing() {
+    // Drive into the box, then turn left and right in place against it (the policy that found
+    // the loophole did exactly this).
+    let actions: Vec<i64> = (0..12).map(|_| 0).chain((0..40).map(|k| 1 + (k / 2) % 2)).collect();
+    let run = |min_push_travel: f64| {
+        let mut cfg = TaskConfig::friction();
+        cfg.min_push_travel = min_push_travel;
+        let mut env = Env::new(cfg, CostVariant::PushingRunning).unwrap();
+        env.reset(0).unwrap();
+        actions.iter().map(|&a| env.step(a).unwrap().info).collect::<Vec<_>>()
+    };
+    let (touch, push) = (run(0.0), run(0.005));
+    let mut rests = 0;
+    for (t, p) in touch.iter().zip(&push) {
+        // Same physics either way; only the reward case differs.
+        assert_eq!(t.pushing_energy, p.pushing_energy);
+        assert!(!p.pushing || t.pushing, "a push is a touch");
+        if t.pushing && !p.pushing {
+            rests += 1;
+            // Travel under 5 mm: at most mu_max m g 0.005 plus a little spin, well under a full push.
+            assert!(p.pushing_energy < 0.8 * 10.0 * 9.8 * 0.005, "{}", p.pushing_energy);
+            assert_eq!(p.case, RewardCase::Idle);
+        }
+        if p.pushing {
+            assert_eq!(p.case, RewardCase::Push);
+        }
+    }
+    assert!(rests >= 10, "the wiggle rests against the box in {rests} steps");
+    assert!(push.iter().take(12).filter(|p| p.pushing).count() >= 5, "driving into the box pushes it");
 }
 
 #[test]

@@ -8,7 +8,7 @@ use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
 /// The native golden digests (`tests/env.rs`).
-const GOLDEN_FRICTION: &str = "219d6c8feaa66790";
+const GOLDEN_FRICTION: &str = "a40428ae88f729dc";
 const GOLDEN_MASS: &str = "44fe7c1cf1fbef6f";
 
 fn options(json: &str) -> JsValue {
