@@ -1,6 +1,6 @@
 //! The policies shipped in `web/policies/` still load and still reach the level the README reports
-//! for them, so that an engine change that breaks them is caught. (The targets, 25% less
-//! energy among them, are not all met by these policies; the README says which, with numbers.)
+//! for them, so that an engine change that breaks them is caught: the targets, except the
+//! 25% energy gap, which these policies (and the grid) do not reach; the README gives the numbers.
 #![cfg(not(target_arch = "wasm32"))]
 
 use pushwork::eval::{evaluate, EvalOptions, EvalReport};
@@ -42,6 +42,12 @@ fn shipped_friction_policies_succeed_and_the_cost_aware_one_keeps_to_the_slipper
     assert!(cost.success_rate >= 0.9, "cost-aware success {}", cost.success_rate);
     assert!(none.success_rate >= 0.9, "no-cost success {}", none.success_rate);
     assert!(cost.median_alpha >= 0.7, "median alpha {}", cost.median_alpha);
+    assert!(
+        (cost.success_rate - none.success_rate).abs() <= 0.05,
+        "success within 5 points: {} vs {}",
+        cost.success_rate,
+        none.success_rate
+    );
 }
 
 #[test]
