@@ -1,12 +1,13 @@
-//! Scripted reference pushes on the friction task, to set the learned policies beside what a
-//! hand-written controller reaches: a box path straight along the slippery band then straight up
-//! (the "L", the lowest pushing energy a disc robot can give), and the same with the turn up
-//! started earlier. Prints the pushing energy, the steps and the paper's return (reward without
-//! shaping) under running bounds taken from a trained policy file, if one is given.
+//! Scripted reference pushes on the friction task, to set a learned policy beside what a
+//! hand-written controller reaches: a box path straight along the slippery band, then round the box
+//! and straight up (an "L", for a low pushing energy), turning up at a few box positions. Prints
+//! the pushing energy, the steps and the paper's return (reward without shaping) of each, and of the
+//! policy of a trained file if one is given, under that file's cost variant and running bounds.
 //!
 //! `cargo run --release --example scripted_push -- [policy.json]`
 use pushwork::floor::V2;
 use pushwork::policy_file::PolicyFile;
+use pushwork::ppo::PolicyScratch;
 use pushwork::{CostVariant, Env, TaskConfig};
 
 const TURN_TOL: f64 = 0.12;
@@ -29,43 +30,48 @@ fn towards(env: &Env, p: V2) -> i64 {
     }
 }
 
-/// Runs the L push with the turn up at box x = `turn_x`; returns (success, E, steps, return).
-/// (Turning up before x = 1.25, this controller's way round below the box meets it.)
-fn l_push(env: &mut Env, turn_x: f64) -> (bool, f64, u32, f64) {
+/// One episode from the plain start with `act` choosing the actions; the env's normaliser is put
+/// back afterwards, so every episode sees the same bounds. Prints success, E, steps and return.
+fn episode(env: &mut Env, label: &str, mut act: impl FnMut(&Env) -> i64) {
+    let bounds = *env.normaliser();
     env.reset(0).unwrap();
     let (mut ret, mut energy, mut steps) = (0.0, 0.0, 0);
-    let mut phase = 0;
     loop {
-        let w = env.world().unwrap();
-        let (b, _) = w.box_pose(0);
-        let (r, _) = w.robot_pose();
-        let a = match phase {
-            // Push along +x, aiming through the box centre at a point on y = box start y.
-            0 if b.x < turn_x => towards(env, V2::new(b.x + 1.0, -0.4)),
-            0 => {
-                phase = 1;
-                3
-            }
-            // Go round below the box: to a point under its left-lower corner, then under it.
-            1 if r.y > -1.05 => towards(env, V2::new(r.x, -1.15)),
-            1 => {
-                phase = 2;
-                3
-            }
-            2 if (r.x - b.x).abs() > 0.04 => towards(env, V2::new(b.x, -1.15)),
-            2 => {
-                phase = 3;
-                3
-            }
-            // Push up through the box centre towards the goal.
-            _ => towards(env, V2::new(b.x, b.y + 1.0)),
-        };
+        let a = act(env);
         let s = env.step(a).unwrap();
         ret += s.reward;
         energy += s.info.pushing_energy;
         steps += 1;
         if s.terminated || s.truncated {
-            return (s.info.success, energy, steps, ret);
+            let ok = s.info.success;
+            println!("{label}: success {ok}, E {energy:.1} J, {steps} steps, paper return {ret:.2}");
+            break;
+        }
+    }
+    env.set_normaliser(bounds).unwrap();
+}
+
+/// The L push with the turn up at box x = `turn_x`, as a controller for [`episode`].
+/// (Turning up before x = 1.25, this controller's way round below the box meets it.)
+fn l_push(turn_x: f64) -> impl FnMut(&Env) -> i64 {
+    let mut phase = 0;
+    move |env| {
+        let w = env.world().unwrap();
+        let (b, _) = w.box_pose(0);
+        let (r, _) = w.robot_pose();
+        match phase {
+            // Push along +x, aiming through the box centre at a point on y = box start y.
+            0 if b.x < turn_x => towards(env, V2::new(b.x + 1.0, -0.4)),
+            // Go round below the box: down to y = -1.15, then along under it.
+            1 if r.y > -1.05 => towards(env, V2::new(r.x, -1.15)),
+            2 if (r.x - b.x).abs() > 0.04 => towards(env, V2::new(b.x, -1.15)),
+            // Push up through the box centre towards the goal.
+            3 => towards(env, V2::new(b.x, b.y + 1.0)),
+            // A phase is over: stop for one step and go on to the next.
+            _ => {
+                phase += 1;
+                3
+            }
         }
     }
 }
@@ -81,31 +87,10 @@ fn main() {
     if let Some(f) = &file {
         env.set_normaliser(f.normalisers[0]).unwrap();
         println!("running bounds of the step energy: max {:.3} J", f.normalisers[0].step.max);
-        // The learned policy, greedy, from the same (noise-free) start and bounds.
-        let n = *env.normaliser();
-        let mut scratch = pushwork::ppo::PolicyScratch::default();
-        env.reset(0).unwrap();
-        let (mut ret, mut energy, mut steps) = (0.0, 0.0, 0);
-        loop {
-            let a = f.policy.act_greedy(env.obs(), &mut scratch);
-            let s = env.step(a as i64).unwrap();
-            ret += s.reward;
-            energy += s.info.pushing_energy;
-            steps += 1;
-            if s.terminated || s.truncated {
-                println!(
-                    "learned policy: success {}, E {energy:.1} J, {steps} steps, paper return {ret:.2}",
-                    s.info.success
-                );
-                break;
-            }
-        }
-        env.set_normaliser(n).unwrap();
+        let mut scratch = PolicyScratch::default();
+        episode(&mut env, "learned policy", |env| f.policy.act_greedy(env.obs(), &mut scratch) as i64);
     }
     for turn_x in [1.25, 1.3, 1.4, 1.5] {
-        let n = *env.normaliser();
-        let (ok, e, steps, ret) = l_push(&mut env, turn_x);
-        env.set_normaliser(n).unwrap();
-        println!("L push, turn up at box x = {turn_x}: success {ok}, E {e:.1} J, {steps} steps, paper return {ret:.2}");
+        episode(&mut env, &format!("L push, turn up at box x = {turn_x}"), l_push(turn_x));
     }
 }

@@ -15,8 +15,15 @@ pub fn lever_integral(x: f64, y: f64) -> f64 {
         - y * y * y / 12.0 * (-c / (s * s) + libm::log(libm::fabs(libm::tan(p / 2.0))))
 }
 
+/// How far an X x Y footprint travels on average over a step (m): `|dx| + |dtheta| I(X, Y)/(X Y)`,
+/// the distance that the paper's pushing energy charges at `mu m g` per metre.
+pub fn footprint_travel(x: f64, y: f64, dx: f64, dtheta: f64) -> f64 {
+    dx.abs() + dtheta.abs() * lever_integral(x, y) / (x * y)
+}
+
 /// The paper's pushing energy of one box over one action step (J):
-/// `mu m g |dx| + mu (m g / (X Y)) |dtheta| I(X, Y)`.
+/// `mu m g |dx| + mu (m g / (X Y)) |dtheta| I(X, Y)`, that is `mu m g` times [`footprint_travel`]
+/// (kept in the paper's order of operations, which the golden digests and shipped policies pin).
 pub fn pushing_energy(mu: f64, mass: f64, x: f64, y: f64, dx: f64, dtheta: f64) -> f64 {
     let g = crate::floor::GRAVITY;
     mu * mass * g * dx.abs() + mu * mass * g / (x * y) * dtheta.abs() * lever_integral(x, y)
@@ -259,6 +266,11 @@ mod tests {
         assert!((e - 0.2 * 10.0 * 9.8 * 1.5).abs() < 1e-12);
         let r = pushing_energy(0.8, 10.0, 0.4529, 0.4529, 0.0, -2.0);
         assert!((r - 0.8 * 10.0 * 9.8 / (0.4529 * 0.4529) * 2.0 * 0.0355426).abs() < 1e-4);
+        // The travel that E(t) charges at mu m g per metre (the pushing-step rule uses it).
+        let t = footprint_travel(0.453, 0.967, -0.03, 0.2);
+        assert!((t - (0.03 + 0.2 * 0.2824)).abs() < 2e-5, "{t}");
+        let e = pushing_energy(0.5, 50.0, 0.453, 0.967, -0.03, 0.2);
+        assert!((e - 0.5 * 50.0 * 9.8 * t).abs() < 1e-12 * e);
     }
 
     #[test]

@@ -9,7 +9,7 @@ use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
-use crate::cost::{lever_integral, pushing_energy, CostVariant, Normaliser, StepEnergy};
+use crate::cost::{footprint_travel, pushing_energy, CostVariant, Normaliser, StepEnergy};
 use crate::error::Error;
 use crate::floor::{Footprint, V2};
 use crate::physics::World;
@@ -453,11 +453,8 @@ impl Env {
                 e.pushing += pushing_energy(mu, b.mass, b.size_x, b.size_y, dx, st.rotation);
             }
             e.exact += st.exact_work;
-            if st.pushed {
-                let travel =
-                    dx + st.rotation.abs() * lever_integral(b.size_x, b.size_y) / (b.size_x * b.size_y);
-                pushing |= travel >= cfg.min_push_travel;
-            }
+            pushing |=
+                st.pushed && footprint_travel(b.size_x, b.size_y, dx, st.rotation) >= cfg.min_push_travel;
             box_collision |= st.hit_wall || st.hit_box;
             self.recorder.path_length[i] += dx;
             self.recorder.low_band_length[i] += low_band_part(start.centre, end.centre, cfg.floor.split_y);

@@ -181,14 +181,14 @@ fn plot_err<E: std::fmt::Display>(e: E) -> Error {
 
 fn write_tables(runs: &[Run], out: &Path) -> std::io::Result<()> {
     let mut summary = String::from(
-        "task,variant,index,success_rate,mean_energy,mean_exact_work,mean_robot_energy,median_alpha,heavy_rate,train_seconds_free\n",
+        "task,variant,index,success_rate,mean_energy,mean_exact_work,mean_robot_energy,median_alpha,heavy_rate\n",
     );
     let mut curves =
         String::from("task,variant,index,update,global_step,success_rate,success_energy,mean_return\n");
     for r in runs {
         let _ = writeln!(
             summary,
-            "{},{},{},{},{},{},{},{},{},",
+            "{},{},{},{},{},{},{},{},{}",
             r.task,
             r.variant.name(),
             r.index,

@@ -123,7 +123,7 @@ fn touching_without_moving_the_box_is_not_pushing() {
         assert!(!p.pushing || t.pushing, "a push is a touch");
         if t.pushing && !p.pushing {
             rests += 1;
-            // Travel under 5 mm: at most mu_max m g 0.005 plus a little spin, well under a full push.
+            // Travel (spin included) under 5 mm, so E(t) = mu m g travel under mu_max m g 0.005.
             assert!(p.pushing_energy < 0.8 * 10.0 * 9.8 * 0.005, "{}", p.pushing_energy);
             assert_eq!(p.case, RewardCase::Idle);
         }
