@@ -5,9 +5,9 @@
 //! policy of a trained file if one is given, under that file's cost variant and running bounds.
 //!
 //! `cargo run --release --example scripted_push -- [policy.json]`
-use pushwork::floor::V2;
-use pushwork::policy_file::PolicyFile;
-use pushwork::ppo::PolicyScratch;
+use pushwork::io::PolicyFile;
+use pushwork::math::V2;
+use pushwork::rl::PolicyScratch;
 use pushwork::{CostVariant, Env, TaskConfig};
 
 const TURN_TOL: f64 = 0.12;

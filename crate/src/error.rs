@@ -44,6 +44,16 @@ pub enum Error {
         /// The parser's message.
         message: String,
     },
+    /// A file or folder that cannot be read or written.
+    #[error("cannot {action} `{path}`: {message}")]
+    Io {
+        /// What was being done: "read", "write", "create".
+        action: &'static str,
+        /// The path.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
     /// A buffer or argument of the wrong size.
     #[error("`{what}` has length {got}, expected {expected}")]
     Length {
@@ -60,5 +70,10 @@ impl Error {
     /// An [`Error::InvalidConfig`] for `field`.
     pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::InvalidConfig { field: field.into(), reason: reason.into() }
+    }
+
+    /// An [`Error::Io`] for `path`.
+    pub fn io(action: &'static str, path: impl AsRef<std::path::Path>, e: &std::io::Error) -> Self {
+        Error::Io { action, path: path.as_ref().display().to_string(), message: e.to_string() }
     }
 }

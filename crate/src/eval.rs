@@ -4,11 +4,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cost::CostVariant;
 use crate::env::{Env, EpisodeSummary};
 use crate::error::Error;
-use crate::ppo::{Policy, PolicyScratch};
-use crate::tasks::{Layout, TaskConfig};
+use crate::io::policy_file::PolicyFile;
+use crate::rl::policy::{Policy, PolicyScratch};
+use crate::task::config::{Goal, Layout, TaskConfig};
+use crate::task::cost::CostVariant;
 
 /// How to evaluate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -158,12 +159,12 @@ pub fn evaluate(
         });
     }
     let ok = || runs.iter().filter(|r| r.summary.success);
-    let alpha: Vec<f64> = if matches!(cfg.goal, crate::tasks::Goal::Region { .. }) {
+    let alpha: Vec<f64> = if matches!(cfg.goal, Goal::Region { .. }) {
         ok().map(|r| r.summary.alpha).collect()
     } else {
         vec![]
     };
-    let is_mass = matches!(cfg.goal, crate::tasks::Goal::LeaveCircle { .. });
+    let is_mass = matches!(cfg.goal, Goal::LeaveCircle { .. });
     Ok(EvalReport {
         task: cfg.name.clone(),
         episodes: runs.len(),
@@ -182,4 +183,14 @@ pub fn evaluate(
         configurations: if is_mass { configs } else { vec![] },
         runs,
     })
+}
+
+/// Evaluates a policy file on the task it was trained on, with the cost variant it was trained
+/// with (the one evaluation the CLI, `reproduce` and the browser all use).
+pub fn evaluate_file(file: &PolicyFile, opts: &EvalOptions) -> Result<EvalReport, Error> {
+    let task = file
+        .task_config
+        .as_ref()
+        .ok_or_else(|| Error::invalid("task_config", "is missing: not a pushing-task policy"))?;
+    evaluate(&file.policy, task, file.cost.unwrap_or(CostVariant::None), opts)
 }

@@ -2,15 +2,19 @@
 //! Physics-Inspired Risk Awareness": a two-wheeled robot pushes boxes across a floor with a
 //! friction field and pays for the physical work it spends.
 //!
-//! The modules, one concept each:
-//! * [`floor`]: the friction field and the exact Coulomb friction of a box footprint;
-//! * [`robot`]: differential drive, actions, wheel limits;
-//! * [`physics`]: the rapier world (every rapier call lives there);
-//! * [`cost`]: the paper's pushing energy and the normalisers of c(t) and c(tau);
-//! * [`tasks`]: the two tasks as validated data;
-//! * [`env`]: the Gymnasium-style env, episode recorder, vectorised env and rollout digest;
-//! * [`nn`]: the hand-written MLP and Adam; [`ppo`]: PPO in one file; [`cartpole`]: its reference
-//!   problem; [`policy_file`]: the versioned policy JSON shared by Rust and JS.
+//! The crate is layered; each layer imports only from the layers above it in this list (a test,
+//! `tests/layers.rs`, fails on an import that breaks the order or closes a circle):
+//! * [`error`]: the one error type;
+//! * [`math`]: the vector type, the seeded generator, range checks;
+//! * [`sim`]: the friction field, the robot's drive and the rapier world (the only code that
+//!   touches rapier);
+//! * [`task`]: the two tasks as validated data, their layouts, and the physical cost;
+//! * [`env`]: the Gymnasium-style env, its recorder, the vectorised env, digests, CartPole;
+//! * [`rl`]: the MLP, the policy and PPO;
+//! * [`io`]: the policy file; [`eval`]: greedy evaluation and the paper's metrics;
+//! * [`train`]: the one training recipe and checkpoints; `grid` (native only): the paper's grid
+//!   of runs, its tables, figures and report;
+//! * `web` (wasm32 only): the JavaScript facade.
 //!
 //! ```
 //! use pushwork::{CostVariant, Env};
@@ -23,24 +27,23 @@
 //! assert!(env.step(4).is_err()); // actions are 0..4
 //! # Ok::<(), pushwork::Error>(())
 //! ```
+#![warn(missing_docs)]
 
-pub mod cartpole;
-pub mod cost;
 pub mod env;
 pub mod error;
 pub mod eval;
-pub mod floor;
-pub mod nn;
-pub mod physics;
-pub mod policy_file;
-pub mod ppo;
-pub mod robot;
-pub mod tasks;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod grid;
+pub mod io;
+pub mod math;
+pub mod rl;
+pub mod sim;
+pub mod task;
+pub mod train;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 
-pub use cost::{CostVariant, Normaliser};
 pub use env::{Env, EpisodeSummary, Info, Step, VecEnv};
 pub use error::Error;
-pub use robot::Action;
-pub use tasks::TaskConfig;
+pub use sim::Action;
+pub use task::{CostVariant, Normaliser, TaskConfig};

@@ -28,8 +28,7 @@ fn train_then_eval_and_bad_input_is_refused() {
         "--out",
         p,
     ]);
-    let file =
-        pushwork::policy_file::PolicyFile::from_json(&std::fs::read_to_string(&policy).unwrap()).unwrap();
+    let file = pushwork::io::PolicyFile::from_json(&std::fs::read_to_string(&policy).unwrap()).unwrap();
     assert!(file.command.contains("--cost exact-running"));
     let csv = std::fs::read_to_string(dir.join("p.csv")).unwrap();
     assert_eq!(csv.lines().count(), 2, "header and one update");

@@ -2,9 +2,10 @@
 //! vectorised env, and a short soak.
 #![cfg(not(target_arch = "wasm32"))]
 
-use pushwork::env::{rollout_digest, EnvRng, RewardCase};
-use pushwork::floor::V2;
-use pushwork::tasks::{Layout, TaskConfig};
+use pushwork::env::{rollout_digest, RewardCase};
+use pushwork::math::SeededRng as EnvRng;
+use pushwork::math::V2;
+use pushwork::task::{Layout, TaskConfig};
 use pushwork::{Action, CostVariant, Env, Error, VecEnv};
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 
@@ -140,7 +141,7 @@ fn collisions_cost_and_end_the_episode() {
     let mut cfg = TaskConfig::friction();
     cfg.max_collisions = 3;
     // Face the west wall, 0.5 m away.
-    cfg.robot_start = pushwork::tasks::Pose { x: -2.9, y: -1.5, angle: std::f64::consts::PI };
+    cfg.robot_start = pushwork::task::Pose { x: -2.9, y: -1.5, angle: std::f64::consts::PI };
     let mut env = Env::new(cfg, CostVariant::None).unwrap();
     env.reset(0).unwrap();
     let mut collisions = 0;

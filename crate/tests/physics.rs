@@ -2,17 +2,19 @@
 //! substep convergence, and exact work against the paper's E(t).
 #![cfg(not(target_arch = "wasm32"))]
 
-use pushwork::cost::{lever_integral, pushing_energy};
-use pushwork::floor::{Floor, GRAVITY, V2};
-use pushwork::physics::World;
-use pushwork::tasks::{Pose, TaskConfig};
+use pushwork::math::V2;
+use pushwork::sim::geometry::lever_integral;
+use pushwork::sim::World;
+use pushwork::sim::{Floor, GRAVITY};
+use pushwork::task::cost::pushing_energy;
+use pushwork::task::{Pose, TaskConfig};
 
 /// A world of the friction task with the robot parked in a corner and box 0 at `b`.
 fn world_with_box(mut cfg: TaskConfig, b: Pose) -> World {
     cfg.robot_start = Pose { x: -3.0, y: 2.3, angle: 0.0 };
     cfg.boxes[0].start = b;
     cfg.validate().unwrap();
-    World::new(&cfg, &cfg.robot_start, &[b])
+    World::new(&cfg.scene(), &cfg.robot_start, &[b])
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -114,7 +116,7 @@ fn straddling_box_feels_the_area_weighted_friction() {
 #[test]
 fn pushed_box_never_tunnels_through_the_wall_or_the_robot() {
     let cfg = TaskConfig::friction();
-    let mut w = World::new(&cfg, &cfg.robot_start, &[cfg.boxes[0].start]);
+    let mut w = World::new(&cfg.scene(), &cfg.robot_start, &[cfg.boxes[0].start]);
     let room = cfg.room;
     let reach = 0.5 * 0.4529 * std::f64::consts::SQRT_2;
     // Drive straight at the east wall and keep pushing for 30 s.
@@ -147,7 +149,7 @@ fn pushed_box_never_tunnels_through_the_wall_or_the_robot() {
 fn standard_push_work(substeps: u32) -> f64 {
     let mut cfg = TaskConfig::friction();
     cfg.substeps = substeps;
-    let mut w = World::new(&cfg, &cfg.robot_start, &[cfg.boxes[0].start]);
+    let mut w = World::new(&cfg.scene(), &cfg.robot_start, &[cfg.boxes[0].start]);
     let mut work = 0.0;
     for k in 0..60 {
         let action = if k < 40 { pushwork::Action::Forward } else { pushwork::Action::Stop };
@@ -169,12 +171,12 @@ fn default_substep_converges_within_one_percent() {
 #[test]
 fn exact_work_equals_e_for_pure_motions_and_stays_below_it_for_combined_ones() {
     let mut cfg = TaskConfig::mass();
-    cfg.layout = pushwork::tasks::Layout::Fixed;
+    cfg.layout = pushwork::task::Layout::Fixed;
     let start = |w: &World, i| w.footprint(i);
     let b = cfg.boxes[0];
     let check = |v: V2, om: f64, pure: bool| {
         let mut w = World::new(
-            &cfg,
+            &cfg.scene(),
             &Pose { x: -2.5, y: -2.0, angle: 0.0 },
             &[b.start, Pose { x: 2.5, y: -2.0, angle: 0.0 }],
         );

@@ -2,9 +2,9 @@
 //! training state survives serde, and policy files are reproducible.
 #![cfg(not(target_arch = "wasm32"))]
 
-use pushwork::cartpole::CartPole;
-use pushwork::policy_file::PolicyFile;
-use pushwork::ppo::{PpoConfig, Trainer, TrainerState};
+use pushwork::env::CartPole;
+use pushwork::io::PolicyFile;
+use pushwork::rl::ppo::{PpoConfig, Trainer, TrainerState};
 use pushwork::{CostVariant, Env, TaskConfig};
 
 /// The CartPole settings of the tests and the bench (CleanRL's, with our default observation and
@@ -90,9 +90,9 @@ fn training_twice_writes_byte_identical_policy_files() {
         CostVariant::PushingRunning,
         "cmd".into(),
     );
-    assert!(a.to_json() == b.to_json(), "two trainings gave different files");
-    let back = PolicyFile::from_json(&a.to_json()).unwrap();
-    assert!(back.to_json() == a.to_json(), "the file does not round-trip");
+    assert!(a.to_json().unwrap() == b.to_json().unwrap(), "two trainings gave different files");
+    let back = PolicyFile::from_json(&a.to_json().unwrap()).unwrap();
+    assert!(back.to_json().unwrap() == a.to_json().unwrap(), "the file does not round-trip");
 }
 
 #[test]
@@ -114,8 +114,8 @@ fn a_training_state_round_trips_and_resumes() {
 fn evaluation_visits_every_configuration_and_reports_the_metrics() {
     use pushwork::eval::{evaluate, EvalOptions};
     let t = short_friction_training(1);
-    let mut rng = <pushwork::env::EnvRng as rand_xoshiro::rand_core::SeedableRng>::seed_from_u64(1);
-    let mass_policy = pushwork::ppo::Policy::new(12, 4, &[16, 16], &mut rng);
+    let mut rng = <pushwork::math::SeededRng as rand_xoshiro::rand_core::SeedableRng>::seed_from_u64(1);
+    let mass_policy = pushwork::rl::Policy::new(12, 4, &[16, 16], &mut rng);
     let opts = EvalOptions { episodes: 16, seed: 5, start_noise: 0.05, trajectories: true };
     let mut short = TaskConfig::mass();
     short.max_steps = 20;

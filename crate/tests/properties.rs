@@ -3,7 +3,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use proptest::prelude::*;
-use pushwork::tasks::TaskConfig;
+use pushwork::task::TaskConfig;
 use pushwork::{CostVariant, Env};
 
 fn variant() -> impl Strategy<Value = CostVariant> {

@@ -4,7 +4,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use pushwork::eval::{evaluate, EvalOptions, EvalReport};
-use pushwork::policy_file::PolicyFile;
+use pushwork::io::PolicyFile;
 use pushwork::CostVariant;
 
 fn load(name: &str) -> PolicyFile {

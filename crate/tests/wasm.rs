@@ -95,12 +95,12 @@ fn policy_round_trip_and_short_training() {
     let done = js_sys::Reflect::get(&progress, &"done".into()).unwrap().as_bool().unwrap();
     assert_eq!((steps, done), (512.0, true));
     let p = t.policy().unwrap();
-    let text = p.to_json();
+    let text = p.to_json().unwrap();
     let back = JsPolicy::new(&text).unwrap();
-    assert_eq!(back.to_json(), text);
+    assert_eq!(back.to_json().unwrap(), text);
     assert_eq!((back.task(), back.cost()), ("friction".to_string(), "pushing-running".to_string()));
     // Save and resume.
-    let saved = t.save();
+    let saved = t.save().unwrap();
     let resumed = JsTrainer::resume(&saved).unwrap();
     assert_eq!(resumed.steps(), 512.0);
 }

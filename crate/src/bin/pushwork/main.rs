@@ -1,13 +1,13 @@
 //! The `pushwork` command line (native only; on wasm32 this binary is empty).
 
 #[cfg(not(target_arch = "wasm32"))]
-mod cli;
+mod bench;
 #[cfg(not(target_arch = "wasm32"))]
-mod reproduce;
+mod cli;
 
 #[cfg(not(target_arch = "wasm32"))]
 #[global_allocator]
-static ALLOCATOR: cli::CountingAllocator = cli::CountingAllocator;
+static ALLOCATOR: bench::CountingAllocator = bench::CountingAllocator;
 
 fn main() {
     #[cfg(not(target_arch = "wasm32"))]

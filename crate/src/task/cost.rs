@@ -4,16 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-
-/// `I(X, Y)`: the integral of |r| over an X x Y rectangle about its centre (m^3), in the paper's
-/// closed form `X^3/12 (sin p / cos^2 p + ln((1 + sin p)/cos p)) - Y^3/12 (-cos p / sin^2 p +
-/// ln|tan(p/2)|)` with `p = atan(Y/X)`.
-pub fn lever_integral(x: f64, y: f64) -> f64 {
-    let p = libm::atan2(y, x);
-    let (s, c) = (libm::sin(p), libm::cos(p));
-    x * x * x / 12.0 * (s / (c * c) + libm::log((1.0 + s) / c))
-        - y * y * y / 12.0 * (-c / (s * s) + libm::log(libm::fabs(libm::tan(p / 2.0))))
-}
+use crate::sim::friction::GRAVITY;
+use crate::sim::geometry::lever_integral;
 
 /// How far an X x Y footprint travels on average over a step (m): `|dx| + |dtheta| I(X, Y)/(X Y)`,
 /// the distance that the paper's pushing energy charges at `mu m g` per metre.
@@ -25,7 +17,7 @@ pub fn footprint_travel(x: f64, y: f64, dx: f64, dtheta: f64) -> f64 {
 /// `mu m g |dx| + mu (m g / (X Y)) |dtheta| I(X, Y)`, that is `mu m g` times [`footprint_travel`]
 /// (kept in the paper's order of operations, which the golden digests and shipped policies pin).
 pub fn pushing_energy(mu: f64, mass: f64, x: f64, y: f64, dx: f64, dtheta: f64) -> f64 {
-    let g = crate::floor::GRAVITY;
+    let g = GRAVITY;
     mu * mass * g * dx.abs() + mu * mass * g / (x * y) * dtheta.abs() * lever_integral(x, y)
 }
 
@@ -216,49 +208,6 @@ impl Normaliser {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::floor::{Footprint, Polygon, V2};
-
-    /// Midpoint quadrature of |r| over the rectangle.
-    fn quad(x: f64, y: f64, n: usize) -> f64 {
-        let (hx, hy) = (x / n as f64, y / n as f64);
-        let mut s = 0.0;
-        for i in 0..n {
-            for j in 0..n {
-                let px = -x / 2.0 + (i as f64 + 0.5) * hx;
-                let py = -y / 2.0 + (j as f64 + 0.5) * hy;
-                s += libm::sqrt(px * px + py * py);
-            }
-        }
-        s * hx * hy
-    }
-
-    /// FACTS' half-width form.
-    fn half_width_form(x: f64, y: f64) -> f64 {
-        let (a, b) = (x / 2.0, y / 2.0);
-        let d = libm::sqrt(a * a + b * b);
-        4.0 * (2.0 * a * b * d + a.powi(3) * libm::log((b + d) / a) + b.powi(3) * libm::log((a + d) / b))
-            / 6.0
-    }
-
-    #[test]
-    fn lever_integral_matches_check_values_quadrature_and_the_polygon_form() {
-        // FACTS: I / s^2 = 0.3826 s for a square.
-        for s in [0.1, 0.4529, 1.0, 2.0] {
-            assert!((lever_integral(s, s) / (s * s * s) - 0.3826).abs() < 5e-5);
-        }
-        // FACTS gives 0.035545; the exact value is 0.0355426 (they agree to 4 significant figures).
-        assert!((lever_integral(0.4529, 0.4529) - 0.035545).abs() < 5e-6);
-        assert!((lever_integral(0.453, 0.967) - 0.1237).abs() < 5e-5);
-        assert!((lever_integral(0.453, 0.967) / (0.453 * 0.967) - 0.2824).abs() < 5e-5);
-        for (x, y) in [(0.453, 0.967), (1.0, 0.1), (0.3, 0.7), (2.0, 1.0)] {
-            let i = lever_integral(x, y);
-            assert!((i - quad(x, y, 2000)).abs() / i < 1e-5, "{x} {y}");
-            assert!((i - half_width_form(x, y)).abs() / i < 1e-12);
-            let fp = Footprint { centre: V2::default(), angle: 0.7, half_x: x / 2.0, half_y: y / 2.0 };
-            let (phi, g) = Polygon::from_slice(&fp.corners_rel()).phi_and_grad(V2::default());
-            assert!((i - phi).abs() / i < 1e-12 && g.len() < 1e-12);
-        }
-    }
 
     #[test]
     fn pushing_energy_has_translation_and_rotation_terms() {

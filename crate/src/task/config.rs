@@ -1,54 +1,16 @@
 //! The two tasks of the paper as data: room, floor, boxes, starts, goal and reward rule. What
 //! differs between variable-friction and variable-mass pushing is only this config; the env is
-//! shared.
+//! shared. Every field is validated ([`TaskConfig::validate`]), naming the first one at fault.
 
 use serde::{Deserialize, Serialize};
 
-use crate::cost::FixedBounds;
 use crate::error::Error;
-use crate::floor::{Floor, V2};
-use crate::robot::RobotSpec;
-
-/// A pose on the floor.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Pose {
-    /// x (m).
-    pub x: f64,
-    /// y (m).
-    pub y: f64,
-    /// Heading (rad).
-    #[serde(default)]
-    pub angle: f64,
-}
-
-impl Pose {
-    /// The position.
-    pub fn pos(&self) -> V2 {
-        V2::new(self.x, self.y)
-    }
-}
-
-/// An axis-aligned rectangle.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Rect {
-    /// Lower x (m).
-    pub x_min: f64,
-    /// Upper x (m).
-    pub x_max: f64,
-    /// Lower y (m).
-    pub y_min: f64,
-    /// Upper y (m).
-    pub y_max: f64,
-}
-
-impl Rect {
-    /// Is the point strictly inside?
-    pub fn contains(&self, p: V2) -> bool {
-        p.x > self.x_min && p.x < self.x_max && p.y > self.y_min && p.y < self.y_max
-    }
-}
+use crate::math::check_range;
+use crate::sim::friction::Floor;
+use crate::sim::geometry::{Pose, Rect};
+use crate::sim::robot::RobotSpec;
+use crate::sim::world::{BoxShape, Obstacle, Scene, MAX_BOXES};
+use crate::task::cost::FixedBounds;
 
 /// A box to push.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -62,18 +24,6 @@ pub struct BoxSpec {
     pub size_y: f64,
     /// Start pose.
     pub start: Pose,
-}
-
-/// A static rectangular obstacle (furniture).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Obstacle {
-    /// Centre and orientation.
-    pub pose: Pose,
-    /// Size along its x axis (m).
-    pub size_x: f64,
-    /// Size along its y axis (m).
-    pub size_y: f64,
 }
 
 /// When an episode succeeds.
@@ -198,17 +148,6 @@ fn default_min_push_travel() -> f64 {
     0.005
 }
 
-/// The shaping weight k that the reproduce grid, the shipped policies and the lab's trainer use
-/// (measured, README *Training recipe*): 10 for the friction task (success reward 10), 30 for the
-/// mass task (success reward 100; with k = 10 two of ten configurations never learnt to finish).
-pub fn training_shaping(task: &str) -> f64 {
-    if task == "mass" {
-        30.0
-    } else {
-        10.0
-    }
-}
-
 /// The room of OpenRooms scene0420_01.
 pub const ROOM: Rect = Rect { x_min: -3.418, x_max: 3.533, y_min: -2.803, y_max: 2.722 };
 
@@ -292,79 +231,27 @@ impl TaskConfig {
         Ok(cfg)
     }
 
-    /// The number of start configurations (1 for a fixed layout, 0 for random ones).
-    pub fn configuration_count(&self) -> usize {
-        match &self.layout {
-            Layout::Fixed => 1,
-            Layout::Turned { headings } => 2 * headings.len(),
-            Layout::RandomTurn => 0,
-        }
-    }
-
-    /// The starts of a configuration: the scene turned by `heading` about the robot's start,
-    /// boxes 0 and 1 swapped if `swap`.
-    pub fn turned_starts(&self, heading: f64, swap: bool) -> (Pose, Vec<Pose>) {
-        let mut starts: Vec<Pose> = self.boxes.iter().map(|b| b.start).collect();
-        if swap && starts.len() >= 2 {
-            let (p0, p1) = (starts[0], starts[1]);
-            starts[0] = Pose { angle: p0.angle, ..p1 };
-            starts[1] = Pose { angle: p1.angle, ..p0 };
-        }
-        let o = self.robot_start;
-        let (s, c) = (libm::sin(heading), libm::cos(heading));
-        let turn = |p: Pose| {
-            let r = (p.pos() - o.pos()).rotated(c, s) + o.pos();
-            Pose { x: r.x, y: r.y, angle: p.angle + heading }
-        };
-        (turn(o), starts.into_iter().map(turn).collect())
-    }
-
-    /// The starts of configuration `index` of a turned layout.
-    pub fn configuration(&self, index: usize) -> Result<(Pose, Vec<Pose>), Error> {
-        match &self.layout {
-            Layout::Fixed if index == 0 => {
-                Ok((self.robot_start, self.boxes.iter().map(|b| b.start).collect()))
-            }
-            Layout::Turned { headings } if index < 2 * headings.len() => {
-                Ok(self.turned_starts(headings[index / 2], index % 2 == 1))
-            }
-            _ => Err(Error::invalid(
-                "configuration",
-                format!(
-                    "{index} is out of range: the layout has {} configurations",
-                    self.configuration_count()
-                ),
-            )),
-        }
-    }
-
-    /// This task restricted to one start configuration, as a fixed layout. Beyond the layout's own
-    /// configurations, index k gives a further turn of the scene (heading spaced by the golden
-    /// ratio, boxes swapped on odd k), so that any number of configurations can be drawn.
-    pub fn only_configuration(&self, k: usize) -> Result<TaskConfig, Error> {
-        let beyond = match &self.layout {
-            Layout::Turned { headings } => k >= 2 * headings.len(),
-            Layout::RandomTurn => true,
-            Layout::Fixed => false,
-        };
-        let (robot, boxes) = if beyond {
-            let h = ((k as f64 * 0.618_033_988_749_895).fract() * 2.0 - 1.0) * core::f64::consts::PI;
-            self.turned_starts(h, k % 2 == 1)
-        } else {
-            self.configuration(k)?
-        };
-        let mut cfg = self.clone();
-        cfg.robot_start = robot;
-        for (b, p) in cfg.boxes.iter_mut().zip(boxes) {
-            b.start = p;
-        }
-        cfg.layout = Layout::Fixed;
-        cfg.validate()?;
-        Ok(cfg)
-    }
-
     /// Checks every field, naming the first one at fault.
     pub fn validate(&self) -> Result<(), Error> {
+        self.validate_room_and_floor()?;
+        self.robot.validate()?;
+        self.validate_bodies()?;
+        self.validate_layout()?;
+        self.validate_goal_and_reward()?;
+        self.validate_timing_and_cost()?;
+        // Every start configuration must fit: inside the room, nothing overlapping.
+        let n = self.configuration_count().max(1);
+        for i in 0..n {
+            let (robot, boxes) = match self.layout {
+                Layout::RandomTurn => (self.robot_start, self.boxes.iter().map(|b| b.start).collect()),
+                _ => self.configuration(i)?,
+            };
+            self.check_starts(&robot, &boxes, 0.0)?;
+        }
+        Ok(())
+    }
+
+    fn validate_room_and_floor(&self) -> Result<(), Error> {
         let r = &self.room;
         for (f, x) in [
             ("room.x_min", r.x_min),
@@ -379,8 +266,10 @@ impl TaskConfig {
         }
         check_range("floor.mu_below", self.floor.mu_below, 0.0, 10.0)?;
         check_range("floor.mu_above", self.floor.mu_above, 0.0, 10.0)?;
-        check_range("floor.split_y", self.floor.split_y, -100.0, 100.0)?;
-        self.robot.validate()?;
+        check_range("floor.split_y", self.floor.split_y, -100.0, 100.0)
+    }
+
+    fn validate_bodies(&self) -> Result<(), Error> {
         if self.boxes.is_empty() || self.boxes.len() > MAX_BOXES {
             return Err(Error::invalid(
                 "boxes",
@@ -401,18 +290,22 @@ impl TaskConfig {
         if self.obstacles.len() > MAX_OBSTACLES {
             return Err(Error::invalid("obstacles", format!("at most {MAX_OBSTACLES}")));
         }
-        check_pose("robot_start", &self.robot_start)?;
-        match &self.layout {
-            Layout::Fixed | Layout::RandomTurn => {}
-            Layout::Turned { headings } => {
-                if headings.is_empty() || headings.len() > 64 {
-                    return Err(Error::invalid("layout.headings", "must hold 1 to 64 headings"));
-                }
-                for (i, h) in headings.iter().enumerate() {
-                    check_range(&format!("layout.headings[{i}]"), *h, -10.0, 10.0)?;
-                }
+        check_pose("robot_start", &self.robot_start)
+    }
+
+    fn validate_layout(&self) -> Result<(), Error> {
+        if let Layout::Turned { headings } = &self.layout {
+            if headings.is_empty() || headings.len() > 64 {
+                return Err(Error::invalid("layout.headings", "must hold 1 to 64 headings"));
+            }
+            for (i, h) in headings.iter().enumerate() {
+                check_range(&format!("layout.headings[{i}]"), *h, -10.0, 10.0)?;
             }
         }
+        Ok(())
+    }
+
+    fn validate_goal_and_reward(&self) -> Result<(), Error> {
         match self.goal {
             Goal::Region { region } => {
                 for (f, x) in [
@@ -437,7 +330,10 @@ impl TaskConfig {
             }
             RewardRule::EpisodeCost { success } => check_range("reward.success", success, -1e6, 1e6)?,
         }
-        check_range("collision_reward", self.collision_reward, -1e6, 1e6)?;
+        check_range("collision_reward", self.collision_reward, -1e6, 1e6)
+    }
+
+    fn validate_timing_and_cost(&self) -> Result<(), Error> {
         if self.max_steps == 0 || self.max_steps > 100_000 {
             return Err(Error::invalid("max_steps", "must be 1 to 100000"));
         }
@@ -456,76 +352,7 @@ impl TaskConfig {
         check_range("shaping", self.shaping, 0.0, 100.0)?;
         check_range("min_push_travel", self.min_push_travel, 0.0, 1.0)?;
         check_range("fixed_bounds.step", self.fixed_bounds.step, 1e-9, 1e9)?;
-        check_range("fixed_bounds.episode", self.fixed_bounds.episode, 1e-9, 1e12)?;
-        if self.fixed_bounds.step <= 0.0 || self.fixed_bounds.episode <= 0.0 {
-            return Err(Error::invalid("fixed_bounds", "must be > 0"));
-        }
-        // Every start configuration must fit: inside the room, nothing overlapping.
-        let n = self.configuration_count().max(1);
-        for i in 0..n {
-            let (robot, boxes) = match self.layout {
-                Layout::RandomTurn => (self.robot_start, self.boxes.iter().map(|b| b.start).collect()),
-                _ => self.configuration(i)?,
-            };
-            self.check_starts(&robot, &boxes, 0.0)?;
-        }
-        Ok(())
-    }
-
-    /// Checks that starts lie inside the room and overlap nothing (with `margin` to spare).
-    pub fn check_starts(&self, robot: &Pose, boxes: &[Pose], margin: f64) -> Result<(), Error> {
-        let room = &self.room;
-        let rr = self.robot.radius + margin;
-        let inside = |p: V2, m: f64| {
-            p.x - m > room.x_min && p.x + m < room.x_max && p.y - m > room.y_min && p.y + m < room.y_max
-        };
-        if !inside(robot.pos(), rr) {
-            return Err(Error::invalid("robot_start", "the robot must lie inside the room"));
-        }
-        let disc = crate::physics::Shape2::Disc { centre: robot.pos(), radius: rr };
-        let rect = |b: &BoxSpec, p: &Pose| crate::physics::Shape2::Rect {
-            pose: *p,
-            half_x: b.size_x / 2.0 + margin,
-            half_y: b.size_y / 2.0 + margin,
-        };
-        for (i, (b, p)) in self.boxes.iter().zip(boxes).enumerate() {
-            let reach = 0.5 * libm::sqrt(b.size_x * b.size_x + b.size_y * b.size_y) + margin;
-            if !inside(p.pos(), reach) {
-                return Err(Error::invalid(format!("boxes[{i}].start"), "the box must lie inside the room"));
-            }
-            if crate::physics::overlaps(&disc, &rect(b, p)) {
-                return Err(Error::invalid(format!("boxes[{i}].start"), "the box overlaps the robot"));
-            }
-            for (j, (b2, p2)) in self.boxes.iter().zip(boxes).enumerate().skip(i + 1) {
-                if crate::physics::overlaps(&rect(b, p), &rect(b2, p2)) {
-                    return Err(Error::invalid(
-                        format!("boxes[{j}].start"),
-                        format!("the box overlaps box {i}"),
-                    ));
-                }
-            }
-            for (k, o) in self.obstacles.iter().enumerate() {
-                let obs = crate::physics::Shape2::Rect {
-                    pose: o.pose,
-                    half_x: o.size_x / 2.0,
-                    half_y: o.size_y / 2.0,
-                };
-                if crate::physics::overlaps(&rect(b, p), &obs) {
-                    return Err(Error::invalid(
-                        format!("boxes[{i}].start"),
-                        format!("the box overlaps obstacle {k}"),
-                    ));
-                }
-            }
-        }
-        for (k, o) in self.obstacles.iter().enumerate() {
-            let obs =
-                crate::physics::Shape2::Rect { pose: o.pose, half_x: o.size_x / 2.0, half_y: o.size_y / 2.0 };
-            if crate::physics::overlaps(&disc, &obs) {
-                return Err(Error::invalid("robot_start", format!("the robot overlaps obstacle {k}")));
-            }
-        }
-        Ok(())
+        check_range("fixed_bounds.episode", self.fixed_bounds.episode, 1e-9, 1e12)
     }
 
     /// Physics substep (s).
@@ -533,32 +360,30 @@ impl TaskConfig {
         self.action_dt / self.substeps as f64
     }
 
-    /// Observation slot of each box: boxes sorted by mass, lightest first (ties keep their order),
-    /// so that in the mass task each box keeps its slot whichever side it starts on.
-    pub fn observation_order(&self) -> Vec<usize> {
-        let mut order: Vec<usize> = (0..self.boxes.len()).collect();
-        order.sort_by(|&a, &b| self.boxes[a].mass.total_cmp(&self.boxes[b].mass));
-        order
+    /// The world this task is made of, apart from its starts.
+    pub fn scene(&self) -> Scene {
+        Scene {
+            room: self.room,
+            floor: self.floor,
+            robot: self.robot,
+            boxes: self.boxes.iter().map(BoxSpec::shape).collect(),
+            obstacles: self.obstacles.clone(),
+            dt: self.dt(),
+        }
+    }
+}
+
+impl BoxSpec {
+    /// The box's body (mass and footprint), without its start.
+    pub fn shape(&self) -> BoxShape {
+        BoxShape { mass: self.mass, size_x: self.size_x, size_y: self.size_y }
     }
 }
 
 /// Largest accepted config document (bytes).
 pub const MAX_CONFIG_BYTES: usize = 1 << 20;
-/// Most boxes in a task.
-pub const MAX_BOXES: usize = 8;
 /// Most obstacles in a task.
 pub const MAX_OBSTACLES: usize = 64;
-
-/// Checks that a value is finite and within [lo, hi].
-pub fn check_range(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), Error> {
-    if !x.is_finite() {
-        return Err(Error::invalid(field, format!("must be a finite number, not {x}")));
-    }
-    if x < lo || x > hi {
-        return Err(Error::invalid(field, format!("must be within [{lo}, {hi}], not {x}")));
-    }
-    Ok(())
-}
 
 fn check_pose(field: &str, p: &Pose) -> Result<(), Error> {
     check_range(&format!("{field}.x"), p.x, -100.0, 100.0)?;
@@ -618,31 +443,5 @@ mod tests {
         assert!(
             matches!(cfg.validate(), Err(Error::InvalidConfig { field, .. }) if field == "boxes[1].start")
         );
-    }
-
-    #[test]
-    fn only_configuration_fixes_the_layout() {
-        let mass = TaskConfig::mass();
-        let c3 = mass.only_configuration(3).unwrap();
-        assert_eq!(c3.layout, Layout::Fixed);
-        let (r, b) = mass.configuration(3).unwrap();
-        assert_eq!((c3.robot_start, c3.boxes[0].start, c3.boxes[1].start), (r, b[0], b[1]));
-        let c9 = mass.only_configuration(9).unwrap();
-        assert!(c9.boxes[0].start != mass.boxes[1].start && c9.validate().is_ok());
-        assert!(TaskConfig::friction().only_configuration(1).is_err());
-    }
-
-    #[test]
-    fn mass_configurations_turn_and_swap_the_scene() {
-        let cfg = TaskConfig::mass();
-        let (r, b) = cfg.configuration(0).unwrap();
-        assert_eq!((r.angle, b[0].y, b[1].y), (0.0, 0.7, -0.7));
-        let (_, b) = cfg.configuration(1).unwrap();
-        assert_eq!((b[0].y, b[1].y), (-0.7, 0.7), "swapped: the light box starts below");
-        let (r, b) = cfg.configuration(6).unwrap();
-        assert!((r.angle - core::f64::consts::FRAC_PI_2).abs() < 1e-12);
-        assert!((b[0].x + 0.7).abs() < 1e-12 && (b[0].y - 0.7).abs() < 1e-12, "{b:?}");
-        assert!(cfg.configuration(8).is_err());
-        assert_eq!(cfg.observation_order(), vec![0, 1]);
     }
 }

@@ -7,11 +7,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cost::{CostVariant, Normaliser};
+use crate::env::Env;
 use crate::error::Error;
-use crate::ppo::{Policy, PpoConfig};
-use crate::robot::Action;
-use crate::tasks::TaskConfig;
+use crate::rl::policy::Policy;
+use crate::rl::ppo::{PpoConfig, Trainer};
+use crate::sim::robot::Action;
+use crate::task::config::TaskConfig;
+use crate::task::cost::{CostVariant, Normaliser};
 
 /// The `format` field of every policy file.
 pub const FORMAT: &str = "pushwork-policy";
@@ -87,16 +89,13 @@ pub fn observation_names(boxes: usize) -> Vec<String> {
 
 /// Names of the robot's actions.
 pub fn action_names() -> Vec<String> {
-    Action::ALL
-        .iter()
-        .map(|a| serde_json::to_value(a).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default())
-        .collect()
+    Action::ALL.iter().map(|a| a.name().to_string()).collect()
 }
 
 impl PolicyFile {
     /// The file of a pushing-task training: its policy, the envs' normalisers and the command.
     pub fn from_trainer(
-        trainer: &crate::ppo::Trainer<crate::env::Env>,
+        trainer: &Trainer<Env>,
         task: &TaskConfig,
         cost: CostVariant,
         command: String,
@@ -138,11 +137,11 @@ impl PolicyFile {
     }
 
     /// The compact JSON text (deterministic: the same policy gives the same bytes).
-    pub fn to_json(&self) -> String {
-        serde_json::to_string(self).unwrap_or_default()
+    pub fn to_json(&self) -> Result<String, Error> {
+        serde_json::to_string(self).map_err(|e| Error::Parse { what: "policy", message: e.to_string() })
     }
 
-    /// Checks the whole file for consistency.
+    /// Checks the whole file for consistency: its format, its networks, and its task.
     pub fn validate(&self) -> Result<(), Error> {
         if self.format != FORMAT {
             return Err(Error::invalid("format", format!("must be \"{FORMAT}\", not \"{}\"", self.format)));
@@ -153,6 +152,19 @@ impl PolicyFile {
                 format!("{} is not supported (this build reads {VERSION})", self.version),
             ));
         }
+        self.validate_networks()?;
+        self.training.config.validate()?;
+        match (&self.task_config, self.task.as_str()) {
+            (None, "cartpole") => Ok(()),
+            (Some(cfg), "friction" | "mass") => self.validate_task(cfg),
+            (_, task) => {
+                Err(Error::invalid("task", format!("\"{task}\" with this task_config is not a known task")))
+            }
+        }
+    }
+
+    /// The networks, their declared architecture, and the observation and action names.
+    fn validate_networks(&self) -> Result<(), Error> {
         self.policy.validate()?;
         if self.architecture.activation != "tanh" {
             return Err(Error::invalid("architecture.activation", "must be \"tanh\""));
@@ -177,49 +189,41 @@ impl PolicyFile {
                 expected: self.policy.action_count(),
             });
         }
-        self.training.config.validate()?;
-        match (&self.task_config, self.task.as_str()) {
-            (None, "cartpole") => {}
-            (Some(cfg), "friction" | "mass") => {
-                cfg.validate()?;
-                if cfg.name != self.task {
-                    return Err(Error::invalid(
-                        "task_config.name",
-                        format!("is \"{}\" but the file's task is \"{}\"", cfg.name, self.task),
-                    ));
-                }
-                let expected = 4 * (1 + cfg.boxes.len());
-                if self.policy.observation_size() != expected {
-                    return Err(Error::invalid(
-                        "policy",
-                        format!(
-                            "takes {} observations, but the task gives {expected}",
-                            self.policy.observation_size()
-                        ),
-                    ));
-                }
-                if self.policy.action_count() != Action::COUNT {
-                    return Err(Error::invalid(
-                        "policy",
-                        format!("has {} actions, the robot {}", self.policy.action_count(), Action::COUNT),
-                    ));
-                }
-                let cost =
-                    self.cost.ok_or_else(|| Error::invalid("cost", "is required for a pushing task"))?;
-                for (i, n) in self.normalisers.iter().enumerate() {
-                    n.validate()?;
-                    if n.variant != cost {
-                        return Err(Error::invalid(
-                            format!("normalisers[{i}].variant"),
-                            "differs from the file's cost",
-                        ));
-                    }
-                }
-            }
-            (_, task) => {
+        Ok(())
+    }
+
+    /// A pushing task's config, and that the policy and the normalisers fit it.
+    fn validate_task(&self, cfg: &TaskConfig) -> Result<(), Error> {
+        cfg.validate()?;
+        if cfg.name != self.task {
+            return Err(Error::invalid(
+                "task_config.name",
+                format!("is \"{}\" but the file's task is \"{}\"", cfg.name, self.task),
+            ));
+        }
+        let expected = 4 * (1 + cfg.boxes.len());
+        if self.policy.observation_size() != expected {
+            return Err(Error::invalid(
+                "policy",
+                format!(
+                    "takes {} observations, but the task gives {expected}",
+                    self.policy.observation_size()
+                ),
+            ));
+        }
+        if self.policy.action_count() != Action::COUNT {
+            return Err(Error::invalid(
+                "policy",
+                format!("has {} actions, the robot {}", self.policy.action_count(), Action::COUNT),
+            ));
+        }
+        let cost = self.cost.ok_or_else(|| Error::invalid("cost", "is required for a pushing task"))?;
+        for (i, n) in self.normalisers.iter().enumerate() {
+            n.validate()?;
+            if n.variant != cost {
                 return Err(Error::invalid(
-                    "task",
-                    format!("\"{task}\" with this task_config is not a known task"),
+                    format!("normalisers[{i}].variant"),
+                    "differs from the file's cost",
                 ));
             }
         }
@@ -240,39 +244,27 @@ impl PolicyFile {
     /// Writes the file atomically: to a temporary file beside it, then renamed over it, so that a
     /// failure never leaves a half-written policy (native only).
     #[cfg(not(target_arch = "wasm32"))]
-    pub fn write(&self, path: &std::path::Path) -> std::io::Result<()> {
-        write_atomically(path, self.to_json().as_bytes())
+    pub fn write(&self, path: &std::path::Path) -> Result<(), Error> {
+        crate::io::fs::write_atomically(path, self.to_json()?.as_bytes())
     }
-}
 
-/// Writes `bytes` to `path` through a temporary file and a rename (native only).
-#[cfg(not(target_arch = "wasm32"))]
-pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    /// Reads and validates a policy file, refusing one above [`MAX_POLICY_BYTES`] before reading it
+    /// (native only).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn read(path: &std::path::Path) -> Result<PolicyFile, Error> {
+        PolicyFile::from_json(&crate::io::fs::read_text(path, MAX_POLICY_BYTES, "policy")?)
     }
-    result
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::env::EnvRng;
+    use crate::math::SeededRng;
     use rand_xoshiro::rand_core::SeedableRng;
 
     fn sample() -> PolicyFile {
         let cfg = TaskConfig::friction();
-        let mut rng = EnvRng::seed_from_u64(5);
+        let mut rng = SeededRng::seed_from_u64(5);
         let policy = Policy::new(8, 4, &[16, 16], &mut rng);
         PolicyFile {
             format: FORMAT.into(),
@@ -298,10 +290,10 @@ mod tests {
     #[test]
     fn round_trips_byte_for_byte() {
         let f = sample();
-        let text = f.to_json();
+        let text = f.to_json().unwrap();
         let back = PolicyFile::from_json(&text).unwrap();
         assert_eq!(back, f);
-        assert_eq!(back.to_json(), text);
+        assert_eq!(back.to_json().unwrap(), text);
         assert_eq!(f.actions, vec!["forward", "turn-left", "turn-right", "stop"]);
         assert_eq!(f.observation[4], "box0.x");
     }
@@ -316,31 +308,31 @@ mod tests {
         ];
         let mut f = good.clone();
         f.format = "something".into();
-        cases.push((f.to_json(), "format"));
+        cases.push((f.to_json().unwrap(), "format"));
         let mut f = good.clone();
         f.version = 99;
-        cases.push((f.to_json(), "version"));
+        cases.push((f.to_json().unwrap(), "version"));
         let mut f = good.clone();
         f.policy.actor.params.truncate(10);
-        cases.push((f.to_json(), "network parameters"));
+        cases.push((f.to_json().unwrap(), "network parameters"));
         let mut f = good.clone();
         f.policy.actor.sizes[1] = 1_000_000_000;
-        cases.push((f.to_json(), "widths"));
+        cases.push((f.to_json().unwrap(), "widths"));
         let mut f = good.clone();
         f.task = "mass".into();
-        cases.push((f.to_json(), "task_config.name"));
+        cases.push((f.to_json().unwrap(), "task_config.name"));
         let mut f = good.clone();
         f.task = "mass".into();
         f.task_config = Some(TaskConfig::mass());
-        cases.push((f.to_json(), "observations"));
+        cases.push((f.to_json().unwrap(), "observations"));
         let mut f = good.clone();
         f.policy.obs_std[0] = 0.0;
-        cases.push((f.to_json(), "std"));
+        cases.push((f.to_json().unwrap(), "std"));
         let mut f = good.clone();
         f.normalisers[0].variant = CostVariant::None;
-        cases.push((f.to_json(), "normalisers[0]"));
+        cases.push((f.to_json().unwrap(), "normalisers[0]"));
         // NaN cannot be written in JSON; a huge literal overflows to a parse error.
-        let text = good.to_json().replacen("\"params\":[", "\"params\":[1e999,", 1);
+        let text = good.to_json().unwrap().replacen("\"params\":[", "\"params\":[1e999,", 1);
         cases.push((text, "cannot parse"));
         for (text, needle) in cases {
             let err = match PolicyFile::from_json(&text) {
@@ -362,8 +354,17 @@ mod tests {
         assert!(PolicyFile::from_json(&std::fs::read_to_string(&path).unwrap()).is_ok());
         // Writing into a missing directory fails and creates nothing.
         let bad = dir.join("missing").join("p.json");
-        assert!(sample().write(&bad).is_err());
+        match sample().write(&bad) {
+            Err(Error::Io { path, .. }) => assert!(path.contains("missing"), "{path}"),
+            other => panic!("expected an I/O error naming the path, got {other:?}"),
+        }
         assert!(!bad.exists());
+        // Reading a missing file names it too, as an I/O error rather than a parse error.
+        let err = PolicyFile::read(&bad).unwrap_err();
+        assert!(
+            matches!(&err, Error::Io { action: "read", .. }) && err.to_string().contains("missing"),
+            "{err}"
+        );
         let leftovers = std::fs::read_dir(&dir).unwrap().count();
         assert_eq!(leftovers, 1);
         std::fs::remove_dir_all(&dir).unwrap();

@@ -13,7 +13,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::floor::V2;
+use crate::math::check_range;
+use crate::math::V2;
 
 /// The robot's four discrete actions (the paper's).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -34,6 +35,16 @@ impl Action {
     pub const COUNT: usize = 4;
     /// All actions, by index.
     pub const ALL: [Action; 4] = [Action::Forward, Action::TurnLeft, Action::TurnRight, Action::Stop];
+
+    /// The name used in policy files and the browser (`forward`, `turn-left`, `turn-right`, `stop`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Action::Forward => "forward",
+            Action::TurnLeft => "turn-left",
+            Action::TurnRight => "turn-right",
+            Action::Stop => "stop",
+        }
+    }
 
     /// The action of an index, or an error naming the index.
     pub fn from_index(i: i64) -> Result<Self, Error> {
@@ -118,7 +129,7 @@ impl RobotSpec {
             ("robot.max_power", self.max_power, 0.01, 1e6),
         ];
         for (field, x, lo, hi) in checks {
-            crate::tasks::check_range(field, x, lo, hi)?;
+            check_range(field, x, lo, hi)?;
         }
         let (v, _) = self.command(Action::Forward);
         if v > 3.0 {

@@ -3,8 +3,9 @@
 
 use rand_xoshiro::rand_core::SeedableRng;
 
-use crate::env::{uniform, EnvRng, EpisodeSummary};
+use crate::env::recorder::EpisodeSummary;
 use crate::error::Error;
+use crate::math::{uniform, SeededRng};
 
 const GRAVITY: f64 = 9.8;
 const CART_MASS: f64 = 1.0;
@@ -43,7 +44,7 @@ impl CartPole {
 
     /// Starts an episode: each state variable uniform in [-0.05, 0.05].
     pub fn reset(&mut self, seed: u64) -> &[f32] {
-        let mut rng = EnvRng::seed_from_u64(seed);
+        let mut rng = SeededRng::seed_from_u64(seed);
         for s in &mut self.state {
             *s = uniform(&mut rng) * 0.1 - 0.05;
         }

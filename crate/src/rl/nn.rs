@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::env::{uniform, EnvRng};
+use crate::math::{uniform, SeededRng};
 
 /// tanh as a rational function (Eigen's float kernel): accurate to a few ulp on [-7.9, 7.9],
 /// within an ulp of +-1 beyond, and made of plain arithmetic, so identical on every platform. glibc's tanhf
@@ -96,7 +96,7 @@ impl Mlp {
 
     /// A network with orthogonal weights: gain sqrt(2) on hidden layers, `out_gain` on the output
     /// layer (0.01 for policy logits, 1 for a value), zero biases (CleanRL's init).
-    pub fn orthogonal(sizes: &[usize], out_gain: f32, rng: &mut EnvRng) -> Mlp {
+    pub fn orthogonal(sizes: &[usize], out_gain: f32, rng: &mut SeededRng) -> Mlp {
         let mut params = Vec::with_capacity(Self::param_count(sizes));
         let layers = sizes.len() - 1;
         for (l, w) in sizes.windows(2).enumerate() {
@@ -246,7 +246,7 @@ impl Mlp {
 
 /// A `rows x cols` matrix (row-major) with orthonormal rows or columns: Gram-Schmidt on Gaussian
 /// samples (Box-Muller on the seeded generator).
-fn orthogonal_matrix(rows: usize, cols: usize, rng: &mut EnvRng) -> Vec<f32> {
+fn orthogonal_matrix(rows: usize, cols: usize, rng: &mut SeededRng) -> Vec<f32> {
     let (long, short) = (rows.max(cols), rows.min(cols));
     // `short` orthonormal vectors of length `long`.
     let mut vs: Vec<Vec<f64>> = Vec::with_capacity(short);
@@ -334,7 +334,7 @@ mod tests {
 
     #[test]
     fn orthogonal_init_is_orthogonal() {
-        let mut rng = EnvRng::seed_from_u64(3);
+        let mut rng = SeededRng::seed_from_u64(3);
         for (r, c) in [(64, 8), (8, 64), (64, 64)] {
             let m = orthogonal_matrix(r, c, &mut rng);
             let (long, short) = (r.max(c), r.min(c));
@@ -365,7 +365,7 @@ mod tests {
 
     #[test]
     fn gradients_match_finite_differences() {
-        let mut rng = EnvRng::seed_from_u64(9);
+        let mut rng = SeededRng::seed_from_u64(9);
         let mut net = Mlp::orthogonal(&[5, 7, 6, 3], 1.0, &mut rng);
         for (i, p) in net.params.iter_mut().enumerate() {
             *p += 0.05 * ((i * 37 % 11) as f32 - 5.0) / 5.0;
@@ -418,7 +418,7 @@ mod tests {
 
     #[test]
     fn single_and_batch_forward_agree() {
-        let mut rng = EnvRng::seed_from_u64(1);
+        let mut rng = SeededRng::seed_from_u64(1);
         let net = Mlp::orthogonal(&[8, 64, 64, 4], 0.01, &mut rng);
         let x: Vec<f32> = (0..16).map(|i| i as f32 * 0.1 - 0.8).collect();
         let mut tape = Tape::default();

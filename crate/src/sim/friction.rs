@@ -22,66 +22,8 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A 2D vector of f64, the working type of the friction maths.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct V2 {
-    /// x component.
-    pub x: f64,
-    /// y component.
-    pub y: f64,
-}
-
-impl V2 {
-    /// Builds a vector.
-    pub const fn new(x: f64, y: f64) -> Self {
-        Self { x, y }
-    }
-    /// Dot product.
-    pub fn dot(self, o: V2) -> f64 {
-        self.x * o.x + self.y * o.y
-    }
-    /// The z component of the 3D cross product.
-    pub fn cross(self, o: V2) -> f64 {
-        self.x * o.y - self.y * o.x
-    }
-    /// Euclidean length.
-    pub fn len(self) -> f64 {
-        libm::sqrt(self.dot(self))
-    }
-    /// The vector turned by +90 degrees (z x self).
-    pub fn perp(self) -> V2 {
-        V2::new(-self.y, self.x)
-    }
-    /// The vector turned by `angle` radians, given its cosine and sine.
-    pub fn rotated(self, c: f64, s: f64) -> V2 {
-        V2::new(c * self.x - s * self.y, s * self.x + c * self.y)
-    }
-}
-
-impl core::ops::Add for V2 {
-    type Output = V2;
-    fn add(self, o: V2) -> V2 {
-        V2::new(self.x + o.x, self.y + o.y)
-    }
-}
-impl core::ops::Sub for V2 {
-    type Output = V2;
-    fn sub(self, o: V2) -> V2 {
-        V2::new(self.x - o.x, self.y - o.y)
-    }
-}
-impl core::ops::Mul<f64> for V2 {
-    type Output = V2;
-    fn mul(self, k: f64) -> V2 {
-        V2::new(self.x * k, self.y * k)
-    }
-}
-impl core::ops::Neg for V2 {
-    type Output = V2;
-    fn neg(self) -> V2 {
-        V2::new(-self.x, -self.y)
-    }
-}
+use crate::math::V2;
+use crate::sim::geometry::{lever_integral, Footprint, Polygon};
 
 /// The friction field: two bands meeting at the line y = `split_y` (a uniform floor has the same
 /// mu on both sides).
@@ -135,10 +77,10 @@ impl Floor {
         let line = self.split_y - fp.centre.y;
         let below = Polygon::from_slice(&corners).clip_y(line, true);
         let above = Polygon::from_slice(&corners).clip_y(line, false);
-        if below.n >= 3 {
+        if below.vertices().len() >= 3 {
             out.push(below, self.mu_below);
         }
-        if above.n >= 3 {
+        if above.vertices().len() >= 3 {
             out.push(above, self.mu_above);
         }
         out
@@ -158,153 +100,6 @@ impl Floor {
         } else {
             self.mu_at(fp.centre)
         }
-    }
-}
-
-/// A rectangular footprint on the floor: centre, orientation and half-extents.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Footprint {
-    /// Centre in world coordinates (m).
-    pub centre: V2,
-    /// Orientation (rad).
-    pub angle: f64,
-    /// Half-extent along the box's own x axis (m).
-    pub half_x: f64,
-    /// Half-extent along the box's own y axis (m).
-    pub half_y: f64,
-}
-
-impl Footprint {
-    /// The four corners relative to the centre, counter-clockwise.
-    pub fn corners_rel(&self) -> [V2; 4] {
-        let (s, c) = (libm::sin(self.angle), libm::cos(self.angle));
-        let (a, b) = (self.half_x, self.half_y);
-        [
-            V2::new(-a, -b).rotated(c, s),
-            V2::new(a, -b).rotated(c, s),
-            V2::new(a, b).rotated(c, s),
-            V2::new(-a, b).rotated(c, s),
-        ]
-    }
-
-    /// Footprint area (m^2).
-    pub fn area(&self) -> f64 {
-        4.0 * self.half_x * self.half_y
-    }
-}
-
-/// Most vertices a convex quadrilateral clipped by one line can have.
-const MAX_VERTS: usize = 6;
-
-/// A small convex polygon (counter-clockwise), stored inline: no allocation.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Polygon {
-    v: [V2; MAX_VERTS],
-    n: usize,
-}
-
-impl Polygon {
-    /// A polygon from its counter-clockwise vertices (at most 6; extra ones are ignored).
-    pub fn from_slice(pts: &[V2]) -> Self {
-        let mut p = Polygon::default();
-        for &q in pts.iter().take(MAX_VERTS) {
-            p.v[p.n] = q;
-            p.n += 1;
-        }
-        p
-    }
-
-    /// The vertices.
-    pub fn vertices(&self) -> &[V2] {
-        &self.v[..self.n]
-    }
-
-    /// Keeps the part with y < line (`below`) or y >= line (Sutherland-Hodgman, one plane).
-    fn clip_y(&self, line: f64, below: bool) -> Polygon {
-        let inside = |p: V2| if below { p.y < line } else { p.y >= line };
-        let mut out = Polygon::default();
-        for i in 0..self.n {
-            let a = self.v[i];
-            let b = self.v[(i + 1) % self.n];
-            let (ia, ib) = (inside(a), inside(b));
-            if ia && out.n < MAX_VERTS {
-                out.v[out.n] = a;
-                out.n += 1;
-            }
-            if ia != ib && out.n < MAX_VERTS {
-                let t = (line - a.y) / (b.y - a.y);
-                out.v[out.n] = V2::new(a.x + t * (b.x - a.x), line);
-                out.n += 1;
-            }
-        }
-        out
-    }
-
-    /// Signed area (positive for counter-clockwise).
-    pub fn area(&self) -> f64 {
-        let mut s = 0.0;
-        for i in 0..self.n {
-            s += self.v[i].cross(self.v[(i + 1) % self.n]);
-        }
-        0.5 * s
-    }
-
-    /// First moment: integral of r dA (area times centroid).
-    pub fn first_moment(&self) -> V2 {
-        let mut m = V2::default();
-        for i in 0..self.n {
-            let (a, b) = (self.v[i], self.v[(i + 1) % self.n]);
-            let w = a.cross(b);
-            m = m + (a + b) * (w / 6.0);
-        }
-        m
-    }
-
-    /// `(Phi(c), G(c))`: the integrals of |r - c| and of (r - c)/|r - c| over the polygon.
-    ///
-    /// Each edge spans a signed triangle with c. With the edge's unit direction d, outward
-    /// normal n, signed distance h = (p - c).n and abscissa t = (p - c).d, the triangle gives
-    /// `h/6 [t |p| + h^2 asinh(t/|h|)]` to Phi and `h/2 [h n asinh(t/|h|) + d |p|]` to G,
-    /// evaluated between the edge's end points.
-    pub fn phi_and_grad(&self, c: V2) -> (f64, V2) {
-        let mut phi = 0.0;
-        let mut grad = V2::default();
-        for i in 0..self.n {
-            let p = self.v[i] - c;
-            let q = self.v[(i + 1) % self.n] - c;
-            let e = q - p;
-            let len = e.len();
-            if len == 0.0 {
-                continue;
-            }
-            let d = e * (1.0 / len);
-            let n = V2::new(d.y, -d.x);
-            let h = p.dot(n);
-            let ah = h.abs();
-            // A triangle of (relative) height below 1e-12 contributes nothing measurable.
-            if ah <= 1e-12 * len {
-                continue;
-            }
-            let (t1, t2) = (p.dot(d), q.dot(d));
-            let (lp, lq) = (p.len(), q.len());
-            let dasinh = asinh_difference(t1, lp, t2, lq, ah);
-            phi += h / 6.0 * (t2 * lq - t1 * lp + h * h * dasinh);
-            grad = grad + (n * (h * dasinh) + d * (lq - lp)) * (h / 2.0);
-        }
-        (phi, grad)
-    }
-}
-
-/// `asinh(t2 / h) - asinh(t1 / h)` for h > 0, given `l = sqrt(h^2 + t^2)` of each end, with one
-/// logarithm: `asinh(t / h) = sign(t) ln((|t| + l) / h)`, and the two terms combine into the log
-/// of a ratio (same signs) or of a product (opposite signs), free of cancellation.
-fn asinh_difference(t1: f64, l1: f64, t2: f64, l2: f64, h: f64) -> f64 {
-    let (a1, a2) = (t1.abs() + l1, t2.abs() + l2);
-    match (t1 < 0.0, t2 < 0.0) {
-        (false, false) => libm::log(a2 / a1),
-        (true, true) => libm::log(a1 / a2),
-        (true, false) => libm::log(a1 * a2 / (h * h)),
-        (false, true) => -libm::log(a1 * a2 / (h * h)),
     }
 }
 
@@ -434,7 +229,7 @@ pub fn project_velocity(
         // On one band the support points are closed forms: mu m g along the slide, mu p I spin.
         Some((_, mu)) if pieces.n == 1 => {
             let a = mu * GRAVITY * dt * sm;
-            let b = mu * pressure * crate::cost::lever_integral(2.0 * fp.half_x, 2.0 * fp.half_y) * dt / sj;
+            let b = mu * pressure * lever_integral(2.0 * fp.half_x, 2.0 * fp.half_y) * dt / sj;
             [[bc * a, bs * a, 0.0], [-bs * a, bc * a, 0.0], [0.0, 0.0, b]]
         }
         _ => [support(pure[0]), support(pure[1]), support(pure[2])],
@@ -617,8 +412,7 @@ mod tests {
             assert!(close(exact.torque, quad.torque, 2e-3, 2e-3 * scale * 0.5), "{exact:?} vs {quad:?}");
             assert!(close(exact.power, quad.power, 2e-3, 1e-6), "{exact:?} vs {quad:?}");
             // The paper's E(t) bounds it pointwise: |v + w x r| <= |v| + |w| |r|.
-            let bound =
-                |mu: f64| mu * p * (fp.area() * v.len() + w.abs() * crate::cost::lever_integral(0.5, 0.9));
+            let bound = |mu: f64| mu * p * (fp.area() * v.len() + w.abs() * lever_integral(0.5, 0.9));
             assert!(exact.power <= bound(0.8) * (1.0 + 1e-12));
             // Dissipation identity: power = -(F.v + tau w).
             let p2 = -(exact.force.dot(v) + exact.torque * w);
@@ -637,7 +431,7 @@ mod tests {
         assert!(t.torque.abs() < 1e-9);
         let s = friction_wrench(&floor, &fp, p, V2::default(), 2.0);
         assert!(s.force.len() < 1e-9, "{s:?}");
-        let lever = crate::cost::lever_integral(0.453, 0.453);
+        let lever = lever_integral(0.453, 0.453);
         assert!(close(-s.torque, 0.5 * p * lever, 1e-9, 0.0), "{} vs {}", -s.torque, 0.5 * p * lever);
     }
 

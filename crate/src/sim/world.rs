@@ -1,23 +1,68 @@
 //! The planar world in rapier2d: room walls, obstacles, the robot and the boxes, stepped with
-//! box-floor friction and the robot's drive. Every call into rapier lives in this module, so that
-//! an upgrade of rapier stays local.
+//! box-floor friction and the robot's drive. Every call into rapier's dynamics lives in this
+//! module (and the overlap test in [`crate::sim::geometry`]), so that an upgrade of rapier stays
+//! local.
 //!
 //! One substep:
 //! 1. the drive sets the robot's velocity from its command, within its motor limits;
 //! 2. rapier steps (contacts: robot-box, box-box, box-wall, robot-wall; gravity is zero);
 //! 3. for every box, floor friction is applied implicitly to the velocity rapier produced
-//!    ([`crate::floor::project_velocity`]), and the pose rapier integrated is moved by
+//!    ([`crate::sim::friction::project_velocity`]), and the pose rapier integrated is moved by
 //!    `(u_new - u_rapier) dt`, so that the box moves with its post-friction velocity, as a
 //!    solver with the friction inside it would have moved it. A box whose contact impulse is
 //!    within its static-friction limit therefore keeps its pose exactly (no creep, no jitter).
 
-use rapier2d::parry::query::intersection_test;
-use rapier2d::parry::shape::{Ball, Cuboid};
 use rapier2d::prelude::*;
+use serde::{Deserialize, Serialize};
 
-use crate::floor::{self, Floor, Footprint, V2};
-use crate::robot::{self, RobotSpec};
-use crate::tasks::{Pose as TaskPose, TaskConfig};
+use crate::math::V2;
+use crate::sim::friction::{self, Floor};
+use crate::sim::geometry::{Footprint, Pose as Place, Rect};
+use crate::sim::robot::{self, RobotSpec};
+
+/// Most boxes a world holds.
+pub const MAX_BOXES: usize = 8;
+
+/// A static rectangular obstacle (furniture).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Centre and orientation.
+    pub pose: Place,
+    /// Size along its x axis (m).
+    pub size_x: f64,
+    /// Size along its y axis (m).
+    pub size_y: f64,
+}
+
+/// A box's body: mass and footprint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxShape {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Footprint along the box's x axis (m).
+    pub size_x: f64,
+    /// Footprint along the box's y axis (m).
+    pub size_y: f64,
+}
+
+/// What a world is made of, apart from where things start: the room, the floor, the robot, the
+/// boxes' bodies, the obstacles and the physics step. The task layer fills it in from a task.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The walled room.
+    pub room: Rect,
+    /// The friction field.
+    pub floor: Floor,
+    /// The robot.
+    pub robot: RobotSpec,
+    /// The boxes (at most [`MAX_BOXES`]).
+    pub boxes: Vec<BoxShape>,
+    /// Static obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// Physics substep (s).
+    pub dt: f64,
+}
 
 /// What a collider is, stored in its user data.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,9 +88,7 @@ impl Role {
             1 => Some(Role::Wall),
             2 => Some(Role::Obstacle),
             3 => Some(Role::Robot),
-            n if (16..16 + crate::tasks::MAX_BOXES as u128).contains(&n) => {
-                Some(Role::Box((n - 16) as usize))
-            }
+            n if (16..16 + MAX_BOXES as u128).contains(&n) => Some(Role::Box((n - 16) as usize)),
             _ => None,
         }
     }
@@ -114,8 +157,8 @@ fn vecf(v: V2) -> Vector {
     Vector::new(v.x as f32, v.y as f32)
 }
 
-fn add_walls(world: &mut PhysicsWorld, cfg: &TaskConfig) {
-    let r = &cfg.room;
+fn add_walls(world: &mut PhysicsWorld, scene: &Scene) {
+    let r = &scene.room;
     let (w, h) = ((r.x_max - r.x_min) as f32, (r.y_max - r.y_min) as f32);
     let (cx, cy) = (0.5 * (r.x_min + r.x_max) as f32, 0.5 * (r.y_min + r.y_max) as f32);
     let t = WALL_THICKNESS;
@@ -132,7 +175,7 @@ fn add_walls(world: &mut PhysicsWorld, cfg: &TaskConfig) {
             .user_data(Role::Wall.encode());
         world.colliders.insert(c);
     }
-    for o in &cfg.obstacles {
+    for o in &scene.obstacles {
         let c = ColliderBuilder::cuboid(0.5 * o.size_x as f32, 0.5 * o.size_y as f32)
             .position(Pose::new(Vector::new(o.pose.x as f32, o.pose.y as f32), o.pose.angle as f32))
             .friction(CONTACT_FRICTION)
@@ -142,18 +185,19 @@ fn add_walls(world: &mut PhysicsWorld, cfg: &TaskConfig) {
 }
 
 impl World {
-    /// Builds the world of `cfg` with the given starts (one pose per box). `cfg` must be valid.
-    pub fn new(cfg: &TaskConfig, robot_start: &TaskPose, box_starts: &[TaskPose]) -> World {
+    /// Builds the world of `scene` with the given starts (one pose per box). The scene must be
+    /// valid (the task layer validates it).
+    pub fn new(scene: &Scene, robot_start: &Place, box_starts: &[Place]) -> World {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
-        world.integration_parameters.dt = cfg.dt() as f32;
+        world.integration_parameters.dt = scene.dt as f32;
         // One solver substep per physics step, so that rapier integrates a box's pose with the
         // velocity it ends the step with (plus contact stabilisation): the friction correction of
         // `substep` relies on it. Four PGS iterations inside keep the contacts as accurate.
         world.integration_parameters.num_solver_iterations = 1;
         world.integration_parameters.num_internal_pgs_iterations = SOLVER_ITERATIONS;
-        add_walls(&mut world, cfg);
-        let spec = cfg.robot;
+        add_walls(&mut world, scene);
+        let spec = scene.robot;
         let rb = RigidBodyBuilder::dynamic()
             .translation(Vector::new(robot_start.x as f32, robot_start.y as f32))
             .rotation(robot_start.angle as f32)
@@ -166,8 +210,8 @@ impl World {
             .friction(CONTACT_FRICTION)
             .user_data(Role::Robot.encode());
         let robot_collider = world.colliders.insert_with_parent(rc, robot, &mut world.bodies);
-        let mut boxes = Vec::with_capacity(cfg.boxes.len());
-        for (i, (b, p)) in cfg.boxes.iter().zip(box_starts).enumerate() {
+        let mut boxes = Vec::with_capacity(scene.boxes.len());
+        for (i, (b, p)) in scene.boxes.iter().zip(box_starts).enumerate() {
             let body = RigidBodyBuilder::dynamic()
                 .translation(Vector::new(p.x as f32, p.y as f32))
                 .rotation(p.angle as f32)
@@ -193,13 +237,13 @@ impl World {
         let n = boxes.len();
         World {
             world,
-            floor: cfg.floor,
+            floor: scene.floor,
             robot_spec: spec,
             robot,
             robot_collider,
             boxes,
             box_steps: vec![BoxStep::default(); n],
-            dt: cfg.dt(),
+            dt: scene.dt,
         }
     }
 
@@ -320,11 +364,11 @@ impl World {
             rb.set_angvel(d.w as f32, true);
             out.robot_work += d.work;
         }
-        let before: [Rotation; crate::tasks::MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
+        let before: [Rotation; MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
             Some(b) => *self.world.bodies[b.handle].rotation(),
             None => Rotation::identity(),
         });
-        let before_pos: [V2; crate::tasks::MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
+        let before_pos: [V2; MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
             Some(b) => vec2(self.world.bodies[b.handle].translation()),
             None => V2::default(),
         });
@@ -338,7 +382,7 @@ impl World {
                 half_x: bx.half_x,
                 half_y: bx.half_y,
             };
-            let p = floor::project_velocity(&self.floor, &fp, bx.mass, bx.inertia, v0, w0, dt);
+            let p = friction::project_velocity(&self.floor, &fp, bx.mass, bx.inertia, v0, w0, dt);
             out.max_friction_iterations = out.max_friction_iterations.max(p.iterations);
             if p.v != v0 || p.w != w0 {
                 let pos = *body.position();
@@ -361,10 +405,10 @@ impl World {
                     angle: before[i].angle() as f64 + 0.5 * turned,
                     ..fp
                 };
-                floor::friction_wrench(
+                friction::friction_wrench(
                     &self.floor,
                     &mid,
-                    bx.mass * floor::GRAVITY / mid.area(),
+                    bx.mass * friction::GRAVITY / mid.area(),
                     moved,
                     turned,
                 )
@@ -413,45 +457,6 @@ fn touching(pair: &ContactPair) -> bool {
         || pair.find_deepest_contact().is_some_and(|(_, c)| c.dist <= TOUCH_DISTANCE)
 }
 
-/// A shape for overlap tests of start configurations.
-#[derive(Clone, Copy, Debug)]
-pub enum Shape2 {
-    /// A disc.
-    Disc {
-        /// Centre.
-        centre: V2,
-        /// Radius.
-        radius: f64,
-    },
-    /// A rectangle.
-    Rect {
-        /// Centre and orientation.
-        pose: TaskPose,
-        /// Half-extent along its x axis.
-        half_x: f64,
-        /// Half-extent along its y axis.
-        half_y: f64,
-    },
-}
-
-/// Do two shapes overlap?
-pub fn overlaps(a: &Shape2, b: &Shape2) -> bool {
-    fn parts(s: &Shape2) -> (Pose, Box<dyn rapier2d::parry::shape::Shape>) {
-        match *s {
-            Shape2::Disc { centre, radius } => {
-                (Pose::new(vecf(centre), 0.0), Box::new(Ball::new(radius as f32)))
-            }
-            Shape2::Rect { pose, half_x, half_y } => (
-                Pose::new(Vector::new(pose.x as f32, pose.y as f32), pose.angle as f32),
-                Box::new(Cuboid::new(Vector::new(half_x as f32, half_y as f32))),
-            ),
-        }
-    }
-    let (pa, sa) = parts(a);
-    let (pb, sb) = parts(b);
-    intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref()).map(|r| r.intersecting).unwrap_or(true)
-}
-
 /// The same bodies in a bare rapier world, with no friction, drive or cost code: the baseline
 /// of the benchmark. The robot's velocity is set directly each substep.
 pub struct BareWorld {
@@ -460,13 +465,9 @@ pub struct BareWorld {
 }
 
 impl BareWorld {
-    /// Builds the bare world of `cfg` at its first configuration.
-    pub fn new(cfg: &TaskConfig) -> BareWorld {
-        let (robot_start, box_starts) = match cfg.configuration(0) {
-            Ok(x) => x,
-            Err(_) => (cfg.robot_start, cfg.boxes.iter().map(|b| b.start).collect()),
-        };
-        let w = World::new(cfg, &robot_start, &box_starts);
+    /// Builds the bare world of `scene` with the given starts.
+    pub fn new(scene: &Scene, robot_start: &Place, box_starts: &[Place]) -> BareWorld {
+        let w = World::new(scene, robot_start, box_starts);
         BareWorld { world: w.world, robot: w.robot }
     }
 
@@ -479,7 +480,7 @@ impl BareWorld {
         self.world.step();
     }
 
-    /// Is anything non-finite? (keeps the work observable)
+    /// The robot's x (m): reading it keeps the benchmark's work observable.
     pub fn robot_x(&self) -> f32 {
         self.world.bodies[self.robot].translation().x
     }

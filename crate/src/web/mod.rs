@@ -5,11 +5,12 @@
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use crate::cost::{CostVariant, Normaliser};
 use crate::env::{Env, EpisodeSummary, Info};
-use crate::policy_file::PolicyFile;
-use crate::ppo::{PolicyScratch, PpoConfig, Trainer, TrainerState};
-use crate::tasks::TaskConfig;
+use crate::io::policy_file::PolicyFile;
+use crate::rl::policy::PolicyScratch;
+use crate::rl::ppo::{PpoConfig, Trainer, TrainerState};
+use crate::task::config::TaskConfig;
+use crate::task::cost::{CostVariant, Normaliser};
 use crate::Error;
 
 fn js(e: Error) -> JsError {
@@ -293,8 +294,8 @@ impl JsPolicy {
 
     /// The policy file's text.
     #[wasm_bindgen(js_name = toJSON)]
-    pub fn to_json(&self) -> String {
-        self.file.to_json()
+    pub fn to_json(&self) -> Result<String, JsError> {
+        self.file.to_json().map_err(js)
     }
 }
 
@@ -391,7 +392,7 @@ impl JsTrainer {
             task = task.only_configuration(k).map_err(js)?;
         }
         task.start_noise = o.start_noise;
-        task.shaping = o.shaping.unwrap_or_else(|| crate::tasks::training_shaping(&o.task));
+        task.shaping = o.shaping.unwrap_or_else(|| crate::train::training_shaping(&o.task));
         task.validate().map_err(js)?;
         let cost = CostVariant::parse(&o.cost).map_err(js)?;
         let mut ppo = o.ppo.unwrap_or_else(|| {
@@ -458,19 +459,19 @@ impl JsTrainer {
     }
 
     /// Saves the whole training (networks, optimiser, statistics, normalisers) as JSON text.
-    pub fn save(&self) -> String {
+    pub fn save(&self) -> Result<String, JsError> {
         let saved = SavedTraining {
             task: self.task.clone(),
             cost: self.cost,
             state: self.trainer.state().clone(),
             normalisers: self.trainer.envs().map(|e| *e.normaliser()).collect(),
         };
-        serde_json::to_string(&saved).unwrap_or_default()
+        serde_json::to_string(&saved).map_err(|e| JsError::new(&e.to_string()))
     }
 
     /// Resumes a training saved by [`JsTrainer::save`].
     pub fn resume(json: &str) -> Result<JsTrainer, JsError> {
-        if json.len() > crate::policy_file::MAX_POLICY_BYTES * 4 {
+        if json.len() > crate::io::policy_file::MAX_POLICY_BYTES * 4 {
             return Err(js(Error::Parse { what: "saved training", message: "too large".into() }));
         }
         let saved: SavedTraining = serde_json::from_str(json)
@@ -543,7 +544,7 @@ pub fn evaluate_policy(
 pub fn bench_env(task: &str, steps: u32, seed: f64) -> Result<u32, JsError> {
     use rand_xoshiro::rand_core::{Rng, SeedableRng};
     let mut env = Env::named(task, CostVariant::PushingRunning).map_err(js)?;
-    let mut rng = crate::env::EnvRng::seed_from_u64(seed as u64);
+    let mut rng = crate::math::SeededRng::seed_from_u64(seed as u64);
     env.reset(seed as u64).map_err(js)?;
     let mut episodes = 0u32;
     for _ in 0..steps {

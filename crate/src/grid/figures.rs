@@ -1,0 +1,212 @@
+//! The grid's figures (SVG, plotters): the learning curves of Figures 2 and 3, the alpha(tau)
+//! histogram of Figure 4 and the heavy-box counts of Figure 5.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::grid::cell::{Budget, Run};
+use crate::rl::ppo::UpdateStats;
+use crate::task::cost::CostVariant;
+
+fn colour(v: CostVariant) -> RGBColor {
+    match v {
+        CostVariant::None => RGBColor(214, 39, 40),
+        CostVariant::PushingRunning => RGBColor(31, 119, 180),
+        CostVariant::PushingFixed => RGBColor(200, 0, 200),
+        CostVariant::RobotRunning => RGBColor(44, 160, 44),
+        CostVariant::ExactRunning => RGBColor(255, 127, 14),
+    }
+}
+
+/// Mean over runs of a per-update series, smoothed over a window of updates (NaN entries skipped).
+fn mean_curve(runs: &[&Run], f: impl Fn(&UpdateStats) -> f64) -> Vec<(f64, f64)> {
+    let n = runs.iter().map(|r| r.history.len()).min().unwrap_or(0);
+    let window = (n / 20).max(1);
+    (0..n)
+        .filter_map(|u| {
+            let lo = u.saturating_sub(window - 1);
+            let vals: Vec<f64> = runs
+                .iter()
+                .flat_map(|r| r.history[lo..=u].iter().map(&f))
+                .filter(|x| x.is_finite())
+                .collect();
+            if vals.is_empty() {
+                None
+            } else {
+                Some((runs[0].history[u].global_step as f64, vals.iter().sum::<f64>() / vals.len() as f64))
+            }
+        })
+        .collect()
+}
+
+/// Figures 2 and 3: energy of successful episodes and success rate over training, per variant.
+pub fn figure_curves(runs: &[Run], task: &str, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::new(path, (1100, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (left, right) = root.split_horizontally(550);
+    let mine: Vec<&Run> = runs.iter().filter(|r| r.task == task).collect();
+    let max_x = mine.iter().filter_map(|r| r.history.last()).map(|s| s.global_step).max().unwrap_or(1) as f64;
+    let variants: Vec<CostVariant> =
+        CostVariant::ALL.iter().copied().filter(|v| mine.iter().any(|r| r.variant == *v)).collect();
+    let energy_curves: Vec<(CostVariant, Vec<(f64, f64)>)> = variants
+        .iter()
+        .map(|&v| {
+            let rs: Vec<&Run> = mine.iter().copied().filter(|r| r.variant == v).collect();
+            (v, mean_curve(&rs, |s| s.success_energy))
+        })
+        .collect();
+    let max_e = energy_curves.iter().flat_map(|(_, c)| c.iter().map(|p| p.1)).fold(1.0, f64::max);
+    let what =
+        if task == "friction" { "variable friction (3 seeds)" } else { "variable mass (10 configurations)" };
+    let mut chart = ChartBuilder::on(&left)
+        .caption(format!("Energy of successful episodes, {what}"), ("sans-serif", 15))
+        .margin(12)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..max_x, 0.0..max_e * 1.1)?;
+    let steps_label = |x: &f64| format!("{:.0}k", x / 1000.0);
+    chart
+        .configure_mesh()
+        .x_labels(6)
+        .x_label_formatter(&steps_label)
+        .x_desc("environment steps")
+        .y_desc("pushing energy E (J)")
+        .draw()?;
+    for (v, c) in &energy_curves {
+        let col = colour(*v);
+        chart
+            .draw_series(LineSeries::new(c.clone(), col.stroke_width(2)))?
+            .label(v.name())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2)));
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw()?;
+    let mut chart = ChartBuilder::on(&right)
+        .caption(format!("Success rate, {what}"), ("sans-serif", 15))
+        .margin(12)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..max_x, 0.0..1.05)?;
+    chart
+        .configure_mesh()
+        .x_labels(6)
+        .x_label_formatter(&steps_label)
+        .x_desc("environment steps")
+        .y_desc("success rate")
+        .draw()?;
+    for &v in &variants {
+        let rs: Vec<&Run> = mine.iter().copied().filter(|r| r.variant == v).collect();
+        let col = colour(v);
+        chart.draw_series(LineSeries::new(mean_curve(&rs, |s| s.success_rate), col.stroke_width(2)))?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn histogram(
+    area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+    title: &str,
+    x_desc: &str,
+    bins: &[(String, Vec<(CostVariant, f64)>)],
+    y_max: f64,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let n = bins.len().max(1);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 15))
+        .margin(12)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(0.0..n as f64, 0.0..y_max.max(1.0) * 1.1)?;
+    let labels: Vec<String> = bins.iter().map(|b| b.0.clone()).collect();
+    chart
+        .configure_mesh()
+        .x_labels(n)
+        .x_label_formatter(&|x| labels.get(x.floor() as usize).cloned().unwrap_or_default())
+        .x_desc(x_desc)
+        .y_desc("count")
+        .draw()?;
+    let per = bins.first().map(|b| b.1.len()).unwrap_or(1).max(1);
+    let width = 0.8 / per as f64;
+    for (i, (_, vals)) in bins.iter().enumerate() {
+        for (j, (v, count)) in vals.iter().enumerate() {
+            let x0 = i as f64 + 0.1 + j as f64 * width;
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(x0, 0.0), (x0 + width * 0.95, *count)],
+                colour(*v).filled(),
+            )))?;
+        }
+    }
+    let mut legend_drawn = vec![];
+    if let Some((_, vals)) = bins.first() {
+        for (v, _) in vals {
+            if !legend_drawn.contains(v) {
+                legend_drawn.push(*v);
+                let col = colour(*v);
+                chart
+                    .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())?
+                    .label(v.name())
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], col.filled()));
+            }
+        }
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw()?;
+    Ok(())
+}
+
+/// Figure 4: the histogram of alpha(tau) with and without physical cost.
+pub fn figure_alpha(runs: &[Run], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::new(path, (650, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let variants = [CostVariant::None, CostVariant::PushingRunning];
+    let edges = 10;
+    let mut bins: Vec<(String, Vec<(CostVariant, f64)>)> =
+        (0..edges).map(|b| (format!("{:.1}", b as f64 / edges as f64), vec![])).collect();
+    let mut y_max: f64 = 1.0;
+    for v in variants {
+        let alphas: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.task == "friction" && r.variant == v)
+            .flat_map(|r| r.report.alpha.iter().copied())
+            .collect();
+        for (b, bin) in bins.iter_mut().enumerate() {
+            let lo = b as f64 / edges as f64;
+            let hi = (b + 1) as f64 / edges as f64;
+            let c = alphas.iter().filter(|a| **a >= lo && (**a < hi || (b + 1 == edges && **a <= hi))).count()
+                as f64;
+            y_max = y_max.max(c);
+            bin.1.push((v, c));
+        }
+    }
+    histogram(&root, "alpha(tau): box path on the slippery band (all seeds)", "alpha", &bins, y_max)?;
+    root.present()?;
+    Ok(())
+}
+
+/// Figure 5: how often the heavy box is pushed out, per configuration.
+pub fn figure_heavy(runs: &[Run], budget: &Budget, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::new(path, (750, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let variants = [CostVariant::None, CostVariant::PushingRunning];
+    let mut bins: Vec<(String, Vec<(CostVariant, f64)>)> = vec![];
+    for c in 0..budget.configurations {
+        let mut vals = vec![];
+        for v in variants {
+            let heavy = runs
+                .iter()
+                .filter(|r| r.task == "mass" && r.variant == v && r.index == c)
+                .map(|r| r.report.runs.iter().filter(|e| e.summary.heavy_chosen == Some(true)).count())
+                .sum::<usize>();
+            vals.push((v, heavy as f64));
+        }
+        bins.push((format!("{c}"), vals));
+    }
+    histogram(
+        &root,
+        &format!("Heavy box pushed out, of {} episodes per configuration", budget.episodes),
+        "configuration",
+        &bins,
+        budget.episodes as f64,
+    )?;
+    root.present()?;
+    Ok(())
+}

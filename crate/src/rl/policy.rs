@@ -1,0 +1,142 @@
+//! A trained policy: actor and critic networks with the observation normalisation they expect,
+//! greedy and sampled inference without allocation, and the softmax they share with the loss.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::math::SeededRng;
+use crate::rl::nn::Mlp;
+
+/// A trained policy: actor and critic networks and the observation normalisation they expect.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Policy {
+    /// Observation to action logits.
+    pub actor: Mlp,
+    /// Observation to value.
+    pub critic: Mlp,
+    /// Mean subtracted from each observation component.
+    pub obs_mean: Vec<f32>,
+    /// Each component is divided by this (sqrt(var + 1e-8)).
+    pub obs_std: Vec<f32>,
+}
+
+/// Observations are clipped to this many standard deviations after normalising.
+const OBS_CLIP: f32 = 10.0;
+
+impl Policy {
+    /// A fresh policy with orthogonal init.
+    pub fn new(obs: usize, actions: usize, hidden: &[usize], rng: &mut SeededRng) -> Policy {
+        let mut a = vec![obs];
+        a.extend_from_slice(hidden);
+        let mut c = a.clone();
+        a.push(actions);
+        c.push(1);
+        Policy {
+            actor: Mlp::orthogonal(&a, 0.01, rng),
+            critic: Mlp::orthogonal(&c, 1.0, rng),
+            obs_mean: vec![0.0; obs],
+            obs_std: vec![1.0; obs],
+        }
+    }
+
+    /// Observation length.
+    pub fn observation_size(&self) -> usize {
+        self.actor.inputs()
+    }
+
+    /// Number of actions.
+    pub fn action_count(&self) -> usize {
+        self.actor.outputs()
+    }
+
+    /// Normalises an observation into `out`.
+    pub fn normalise(&self, obs: &[f32], out: &mut [f32]) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = ((obs[k] - self.obs_mean[k]) / self.obs_std[k]).clamp(-OBS_CLIP, OBS_CLIP);
+        }
+    }
+
+    /// Checks shapes and values.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.actor.validate("actor")?;
+        self.critic.validate("critic")?;
+        let n = self.actor.inputs();
+        if self.critic.inputs() != n || self.critic.outputs() != 1 {
+            return Err(Error::invalid("critic.sizes", "must take the actor's input and give one value"));
+        }
+        if self.obs_mean.len() != n || self.obs_std.len() != n {
+            return Err(Error::Length {
+                what: "observation normalisation",
+                got: self.obs_mean.len(),
+                expected: n,
+            });
+        }
+        if self.obs_mean.iter().any(|x| !x.is_finite())
+            || self.obs_std.iter().any(|x| !(x.is_finite() && *x > 0.0))
+        {
+            return Err(Error::invalid("obs_std", "normalisation must be finite with std > 0"));
+        }
+        Ok(())
+    }
+
+    /// Action probabilities and value of one observation.
+    pub fn evaluate(&self, obs: &[f32], scratch: &mut PolicyScratch) -> (f32, usize) {
+        scratch.ensure(self);
+        self.normalise(obs, &mut scratch.x);
+        self.actor.forward_one(&scratch.x, &mut scratch.logits, &mut scratch.bufs);
+        softmax(&scratch.logits, &mut scratch.probs);
+        let mut v = [0.0f32];
+        self.critic.forward_one(&scratch.x, &mut v, &mut scratch.bufs);
+        let greedy = argmax(&scratch.logits);
+        (v[0], greedy)
+    }
+
+    /// The most probable action.
+    pub fn act_greedy(&self, obs: &[f32], scratch: &mut PolicyScratch) -> usize {
+        scratch.ensure(self);
+        self.normalise(obs, &mut scratch.x);
+        self.actor.forward_one(&scratch.x, &mut scratch.logits, &mut scratch.bufs);
+        argmax(&scratch.logits)
+    }
+}
+
+/// Buffers for single-observation inference (no allocation after the first call).
+#[derive(Clone, Debug, Default)]
+pub struct PolicyScratch {
+    /// Normalised observation.
+    pub x: Vec<f32>,
+    /// Logits of the last call.
+    pub logits: Vec<f32>,
+    /// Probabilities of the last [`Policy::evaluate`].
+    pub probs: Vec<f32>,
+    bufs: [Vec<f32>; 2],
+}
+
+impl PolicyScratch {
+    pub(crate) fn ensure(&mut self, p: &Policy) {
+        self.x.resize(p.observation_size(), 0.0);
+        self.logits.resize(p.action_count(), 0.0);
+        self.probs.resize(p.action_count(), 0.0);
+    }
+}
+
+fn argmax(xs: &[f32]) -> usize {
+    let mut best = 0;
+    for (i, x) in xs.iter().enumerate() {
+        if *x > xs[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+/// Softmax of `logits` into `out` (max-shifted).
+pub fn softmax(logits: &[f32], out: &mut [f32]) {
+    let m = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let mut s = 0.0;
+    for (o, l) in out.iter_mut().zip(logits) {
+        *o = libm::expf(l - m);
+        s += *o;
+    }
+    out.iter_mut().for_each(|o| *o /= s);
+}

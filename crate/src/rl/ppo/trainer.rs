@@ -1,0 +1,652 @@
+//! The PPO trainer: vectorised rollouts ([`Trainer::collect`]), then minibatch epochs over the
+//! batch ([`Trainer::learn`]), with observation and reward normalisation, gradient-norm clipping,
+//! learning-rate annealing, a KL early stop and RLlib's adaptive KL penalty.
+//!
+//! Determinism: every env has its own action-sampling generator and the rollout of each env is
+//! independent; gradients are summed over fixed chunks of a minibatch in a fixed order. So a given
+//! seed gives bit-identical training whatever the number of threads.
+
+use rand_xoshiro::rand_core::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use crate::env::{Environment, EpisodeSummary};
+use crate::error::Error;
+use crate::math::{uniform, SeededRng};
+use crate::rl::nn::{Adam, Tape};
+use crate::rl::parallel::{map_chunks, run_each};
+use crate::rl::policy::{Policy, PolicyScratch};
+use crate::rl::ppo::config::PpoConfig;
+use crate::rl::ppo::gae::{gae, Trajectory};
+use crate::rl::ppo::loss::{explained_variance, sample_loss_into, LossBuffers, SampleInput};
+use crate::rl::stats::RunningMeanStd;
+
+/// Minibatch statistics of one update, CleanRL's diagnostics among them.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct UpdateStats {
+    /// Update index (from 1).
+    pub update: u64,
+    /// Environment steps so far.
+    pub global_step: u64,
+    /// Learning rate used.
+    pub learning_rate: f32,
+    /// Policy (surrogate) loss, mean over minibatches.
+    pub pg_loss: f32,
+    /// Value loss.
+    pub v_loss: f32,
+    /// Mean entropy of the policy.
+    pub entropy: f32,
+    /// Approximate KL(old || new), CleanRL's `((ratio - 1) - log ratio).mean()`.
+    pub approx_kl: f32,
+    /// Fraction of samples whose ratio left the clip range.
+    pub clipfrac: f32,
+    /// Explained variance of the values on the batch's returns.
+    pub explained_variance: f32,
+    /// KL penalty coefficient after adaptation.
+    pub kl_coef: f32,
+    /// Epochs run (fewer than configured after a KL early stop).
+    pub epochs: usize,
+    /// Episodes that ended in this rollout.
+    pub episodes: usize,
+    /// Their mean return (NaN if none).
+    pub mean_return: f64,
+    /// Their success rate (NaN if none).
+    pub success_rate: f64,
+    /// Mean pushing energy of the successful ones (NaN if none).
+    pub success_energy: f64,
+    /// Mean exact friction work of the successful ones (NaN if none).
+    pub success_exact_work: f64,
+}
+
+/// Per-env rollout state and storage (env-major, so that envs roll out independently).
+struct Worker<E> {
+    env: E,
+    rng: SeededRng,
+    episode_seed: u64,
+    discounted: f64,
+    obs: Vec<f32>,
+    actions: Vec<u32>,
+    logp: Vec<f32>,
+    probs: Vec<f32>,
+    values: Vec<f32>,
+    rewards: Vec<f32>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    bootstrap: Vec<f32>,
+    raw_obs: Vec<f32>,
+    returns_seen: Vec<f32>,
+    finished: Vec<EpisodeSummary>,
+    last_value: f32,
+    scratch: PolicyScratch,
+    xbuf: Vec<f32>,
+}
+
+impl<E: Environment> Worker<E> {
+    fn new(env: E, rng: SeededRng, episode_seed: u64, t: usize, o: usize, a: usize) -> Self {
+        Worker {
+            env,
+            rng,
+            episode_seed,
+            discounted: 0.0,
+            obs: vec![0.0; t * o],
+            actions: vec![0; t],
+            logp: vec![0.0; t],
+            probs: vec![0.0; t * a],
+            values: vec![0.0; t],
+            rewards: vec![0.0; t],
+            terminated: vec![false; t],
+            truncated: vec![false; t],
+            bootstrap: vec![0.0; t],
+            raw_obs: vec![0.0; t * o],
+            returns_seen: vec![0.0; t],
+            finished: Vec::new(),
+            last_value: 0.0,
+            scratch: PolicyScratch::default(),
+            xbuf: vec![0.0; o],
+        }
+    }
+
+    /// Steps the env `t` times with actions sampled from `policy`, recording everything the
+    /// update needs; rewards are divided by `ret_std` (reward scaling).
+    fn rollout(&mut self, policy: &Policy, t: usize, gamma: f64, ret_std: f64) -> Result<(), Error> {
+        let (o, a) = (policy.observation_size(), policy.action_count());
+        self.finished.clear();
+        for step in 0..t {
+            let raw = self.env.observation();
+            self.raw_obs[step * o..(step + 1) * o].copy_from_slice(raw);
+            policy.normalise(raw, &mut self.xbuf);
+            self.obs[step * o..(step + 1) * o].copy_from_slice(&self.xbuf);
+            let (value, _) = policy.evaluate(raw, &mut self.scratch);
+            let probs = &self.scratch.probs;
+            let u = uniform(&mut self.rng) as f32;
+            let mut action = a - 1;
+            let mut acc = 0.0;
+            for (k, p) in probs.iter().enumerate() {
+                acc += p;
+                if u < acc {
+                    action = k;
+                    break;
+                }
+            }
+            self.probs[step * a..(step + 1) * a].copy_from_slice(probs);
+            self.logp[step] = libm::logf(probs[action].max(1e-30));
+            self.actions[step] = action as u32;
+            self.values[step] = value;
+            let (r, term, trunc) = self.env.step_env(action)?;
+            self.discounted = self.discounted * gamma + r;
+            self.returns_seen[step] = self.discounted as f32;
+            self.rewards[step] = (r / ret_std) as f32;
+            self.terminated[step] = term;
+            self.truncated[step] = trunc;
+            self.bootstrap[step] = 0.0;
+            if term || trunc {
+                if trunc {
+                    let (v, _) = policy.evaluate(self.env.observation(), &mut self.scratch);
+                    self.bootstrap[step] = v;
+                }
+                self.finished.push(self.env.summary());
+                self.discounted = 0.0;
+                self.episode_seed = self.episode_seed.wrapping_add(0x632b_e59b_d9b4_e019);
+                self.env.reset_env(self.episode_seed)?;
+            }
+        }
+        let (v, _) = policy.evaluate(self.env.observation(), &mut self.scratch);
+        self.last_value = v;
+        Ok(())
+    }
+
+    fn trajectory(&self) -> Trajectory<'_> {
+        Trajectory {
+            rewards: &self.rewards,
+            values: &self.values,
+            terminated: &self.terminated,
+            truncated: &self.truncated,
+            bootstrap: &self.bootstrap,
+            last_value: self.last_value,
+        }
+    }
+}
+
+/// Everything a running training owns; it can be saved and resumed bit for bit (envs restart their
+/// episodes on resume).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainerState {
+    /// Hyperparameters.
+    pub config: PpoConfig,
+    /// Current policy.
+    pub policy: Policy,
+    /// Adam state of the actor.
+    pub adam_actor: Adam,
+    /// Adam state of the critic.
+    pub adam_critic: Adam,
+    /// Observation statistics.
+    pub obs_rms: RunningMeanStd,
+    /// Discounted-return statistics (reward scaling).
+    pub ret_rms: RunningMeanStd,
+    /// Current KL penalty coefficient.
+    pub kl_coef: f32,
+    /// Updates done.
+    pub updates: u64,
+    /// Environment steps done.
+    pub global_step: u64,
+    /// Seed of the trainer's own generator, advanced per update.
+    pub seed: u64,
+}
+
+/// The PPO trainer over N environments of type E.
+pub struct Trainer<E: Environment> {
+    state: TrainerState,
+    workers: Vec<Worker<E>>,
+    rng: SeededRng,
+    batch: Batch,
+    collected: bool,
+}
+
+/// The rollout of every env, flattened env-major, with advantages and returns.
+#[derive(Default)]
+struct Batch {
+    obs: Vec<f32>,
+    actions: Vec<u32>,
+    logp: Vec<f32>,
+    probs: Vec<f32>,
+    values: Vec<f32>,
+    adv: Vec<f32>,
+    returns: Vec<f32>,
+    order: Vec<usize>,
+}
+
+/// Samples of a minibatch processed together (the unit of gradient summation).
+const CHUNK: usize = 128;
+
+impl<E: Environment> Trainer<E> {
+    /// A trainer over `envs` (one per `num_envs`), seeded.
+    pub fn new(envs: Vec<E>, config: PpoConfig, seed: u64) -> Result<Self, Error> {
+        config.validate()?;
+        if envs.len() != config.num_envs {
+            return Err(Error::Length { what: "envs", got: envs.len(), expected: config.num_envs });
+        }
+        let obs = envs[0].observation_size();
+        let actions = envs[0].action_count();
+        let mut rng = SeededRng::seed_from_u64(seed);
+        let policy = Policy::new(obs, actions, &config.hidden, &mut rng);
+        let state = TrainerState {
+            adam_actor: Adam::new(policy.actor.params.len()),
+            adam_critic: Adam::new(policy.critic.params.len()),
+            obs_rms: RunningMeanStd::new(obs),
+            ret_rms: RunningMeanStd::new(1),
+            kl_coef: config.kl_coef,
+            policy,
+            config,
+            updates: 0,
+            global_step: 0,
+            seed,
+        };
+        Self::from_state(envs, state)
+    }
+
+    /// Resumes a saved training over fresh envs.
+    pub fn from_state(envs: Vec<E>, state: TrainerState) -> Result<Self, Error> {
+        state.config.validate()?;
+        state.policy.validate()?;
+        let cfg = &state.config;
+        if envs.len() != cfg.num_envs {
+            return Err(Error::Length { what: "envs", got: envs.len(), expected: cfg.num_envs });
+        }
+        if envs.iter().any(|e| {
+            e.observation_size() != state.policy.observation_size()
+                || e.action_count() != state.policy.action_count()
+        }) {
+            return Err(Error::invalid("envs", "do not match the policy's observation or action sizes"));
+        }
+        let mut rng =
+            SeededRng::seed_from_u64(state.seed ^ state.updates.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let t = cfg.num_steps;
+        let (o, a) = (state.policy.observation_size(), state.policy.action_count());
+        let mut workers = Vec::with_capacity(envs.len());
+        for mut env in envs {
+            let episode_seed = rng.next_u64();
+            env.reset_env(episode_seed)?;
+            let worker_rng = SeededRng::seed_from_u64(rng.next_u64());
+            workers.push(Worker::new(env, worker_rng, episode_seed, t, o, a));
+        }
+        Ok(Trainer { state, workers, rng, batch: Batch::default(), collected: false })
+    }
+
+    /// The training state (to save).
+    pub fn state(&self) -> &TrainerState {
+        &self.state
+    }
+
+    /// The current policy.
+    pub fn policy(&self) -> &Policy {
+        &self.state.policy
+    }
+
+    /// The envs (for their normalisers).
+    pub fn envs(&self) -> impl Iterator<Item = &E> {
+        self.workers.iter().map(|w| &w.env)
+    }
+
+    /// The envs, mutably (to restore their normalisers).
+    pub fn envs_mut(&mut self) -> impl Iterator<Item = &mut E> {
+        self.workers.iter_mut().map(|w| &mut w.env)
+    }
+
+    /// The episodes that ended in the last rollout, env by env.
+    pub fn finished_episodes(&self) -> impl Iterator<Item = &EpisodeSummary> {
+        self.workers.iter().flat_map(|w| w.finished.iter())
+    }
+
+    /// Is training complete?
+    pub fn done(&self) -> bool {
+        self.state.updates >= self.state.config.num_updates()
+    }
+
+    /// One rollout and one update. Returns its statistics.
+    pub fn update(&mut self) -> Result<UpdateStats, Error> {
+        self.collect()?;
+        self.learn()
+    }
+
+    /// The rollout half of [`Trainer::update`]: steps every env `num_steps` times and builds the
+    /// batch (advantages and returns included).
+    pub fn collect(&mut self) -> Result<(), Error> {
+        let cfg = self.state.config.clone();
+        let ret_std = self.freeze_normalisation();
+        let policy = &self.state.policy;
+        let (t, gamma) = (cfg.num_steps, cfg.gamma as f64);
+        run_each(&mut self.workers, cfg.threads, |w| w.rollout(policy, t, gamma, ret_std))?;
+        // Statistics after the rollout, in env order.
+        if cfg.normalize_obs {
+            for w in &self.workers {
+                self.state.obs_rms.update(&w.raw_obs, t);
+            }
+        }
+        if cfg.normalize_rewards {
+            for w in &self.workers {
+                self.state.ret_rms.update(&w.returns_seen, t);
+            }
+        }
+        self.build_batch(&cfg);
+        self.collected = true;
+        Ok(())
+    }
+
+    /// Copies the running observation statistics into the policy for the rollout; returns the
+    /// reward scale (the std of discounted returns, or 1 without reward normalisation).
+    fn freeze_normalisation(&mut self) -> f64 {
+        let cfg = &self.state.config;
+        let policy = &mut self.state.policy;
+        if cfg.normalize_obs {
+            for k in 0..policy.observation_size() {
+                policy.obs_mean[k] = self.state.obs_rms.mean[k] as f32;
+                policy.obs_std[k] = libm::sqrt(self.state.obs_rms.var[k] + 1e-8) as f32;
+            }
+        }
+        if cfg.normalize_rewards {
+            libm::sqrt(self.state.ret_rms.var[0] + 1e-8)
+        } else {
+            1.0
+        }
+    }
+
+    /// The batch, env-major, with each env's advantages (GAE) and returns.
+    fn build_batch(&mut self, cfg: &PpoConfig) {
+        let t = cfg.num_steps;
+        let n = cfg.num_envs * t;
+        let b = &mut self.batch;
+        b.obs.clear();
+        b.actions.clear();
+        b.logp.clear();
+        b.probs.clear();
+        b.values.clear();
+        b.adv.resize(n, 0.0);
+        b.returns.resize(n, 0.0);
+        for (i, w) in self.workers.iter().enumerate() {
+            b.obs.extend_from_slice(&w.obs);
+            b.actions.extend_from_slice(&w.actions);
+            b.logp.extend_from_slice(&w.logp);
+            b.probs.extend_from_slice(&w.probs);
+            b.values.extend_from_slice(&w.values);
+            let adv = &mut b.adv[i * t..(i + 1) * t];
+            gae(&w.trajectory(), cfg.gamma, cfg.gae_lambda, adv);
+            for (k, (a, v)) in adv.iter().zip(&w.values).enumerate() {
+                b.returns[i * t + k] = a + v;
+            }
+        }
+    }
+
+    /// The learning half of [`Trainer::update`]: the epochs over the batch of the last
+    /// [`Trainer::collect`], then the statistics.
+    pub fn learn(&mut self) -> Result<UpdateStats, Error> {
+        if !self.collected {
+            return Err(Error::invalid("learn", "needs a batch: call collect first"));
+        }
+        self.collected = false;
+        let cfg = self.state.config.clone();
+        let mut stats = self.optimise(&cfg)?;
+        self.state.updates += 1;
+        self.state.global_step += cfg.batch_size() as u64;
+        stats.update = self.state.updates;
+        stats.global_step = self.state.global_step;
+        let finished: Vec<EpisodeSummary> =
+            self.workers.iter().flat_map(|w| w.finished.iter().copied()).collect();
+        stats.episodes = finished.len();
+        stats.mean_return = mean(finished.iter().map(|e| e.episode_return));
+        stats.success_rate = mean(finished.iter().map(|e| e.success as u8 as f64));
+        stats.success_energy = mean(finished.iter().filter(|e| e.success).map(|e| e.pushing_energy));
+        stats.success_exact_work = mean(finished.iter().filter(|e| e.success).map(|e| e.exact_work));
+        Ok(stats)
+    }
+
+    /// The update epochs over the current batch.
+    fn optimise(&mut self, cfg: &PpoConfig) -> Result<UpdateStats, Error> {
+        let n = cfg.batch_size();
+        let frac =
+            if cfg.anneal_lr { 1.0 - self.state.updates as f32 / cfg.num_updates() as f32 } else { 1.0 };
+        let lr = cfg.learning_rate * frac.max(0.0);
+        let b = &mut self.batch;
+        b.order.clear();
+        b.order.extend(0..n);
+        let mb = cfg.minibatch_size;
+        let mut sums = LossSums::default();
+        let mut grads = Gradients::new(&self.state.policy);
+        let mut epochs = 0;
+        let mut epoch_kl = 0.0f64;
+        for _ in 0..cfg.update_epochs {
+            epochs += 1;
+            // Fisher-Yates with the trainer's generator.
+            for i in (1..n).rev() {
+                let j = (self.rng.next_u64() % (i as u64 + 1)) as usize;
+                b.order.swap(i, j);
+            }
+            let (mut kl_epoch_sum, mut kl_epoch_n) = (0.0f64, 0usize);
+            for m in 0..n / mb {
+                let idx = &b.order[m * mb..(m + 1) * mb];
+                let (kl, samples) = minibatch_step(&mut self.state, b, idx, &mut grads, &mut sums, lr);
+                kl_epoch_sum += kl;
+                kl_epoch_n += samples;
+            }
+            epoch_kl = kl_epoch_sum / kl_epoch_n.max(1) as f64;
+            if let Some(target) = cfg.target_kl {
+                if epoch_kl > target as f64 {
+                    break;
+                }
+            }
+        }
+        // RLlib's adaptive KL coefficient.
+        if cfg.kl_coef > 0.0 {
+            if epoch_kl > 2.0 * cfg.kl_target as f64 {
+                self.state.kl_coef *= 1.5;
+            } else if epoch_kl < 0.5 * cfg.kl_target as f64 {
+                self.state.kl_coef *= 0.5;
+            }
+        }
+        let c = sums.count.max(1) as f64;
+        let stats = UpdateStats {
+            learning_rate: lr,
+            pg_loss: (sums.pg / c) as f32,
+            v_loss: (sums.v / c) as f32,
+            entropy: (sums.entropy / c) as f32,
+            approx_kl: (sums.approx_kl / c) as f32,
+            clipfrac: (sums.clipfrac / c) as f32,
+            kl_coef: self.state.kl_coef,
+            epochs,
+            explained_variance: explained_variance(&b.values, &b.returns),
+            ..UpdateStats::default()
+        };
+        if !(stats.pg_loss.is_finite() && stats.v_loss.is_finite()) {
+            return Err(Error::invalid("training", "the losses diverged to a non-finite value"));
+        }
+        Ok(stats)
+    }
+}
+
+/// The mean of `xs` (NaN if empty).
+fn mean(xs: impl Iterator<Item = f64>) -> f64 {
+    let (s, c) = xs.fold((0.0, 0usize), |(s, c), x| (s + x, c + 1));
+    if c == 0 {
+        f64::NAN
+    } else {
+        s / c as f64
+    }
+}
+
+/// Loss terms summed over the samples of an update.
+#[derive(Default)]
+struct LossSums {
+    pg: f64,
+    v: f64,
+    entropy: f64,
+    approx_kl: f64,
+    clipfrac: f64,
+    count: usize,
+}
+
+/// Gradient buffers of both networks, allocated once per update.
+struct Gradients {
+    actor: Vec<f32>,
+    critic: Vec<f32>,
+}
+
+impl Gradients {
+    fn new(policy: &Policy) -> Self {
+        Gradients {
+            actor: vec![0.0; policy.actor.params.len()],
+            critic: vec![0.0; policy.critic.params.len()],
+        }
+    }
+}
+
+/// One minibatch: normalises its advantages, sums the chunks' gradients in chunk order, clips the
+/// global gradient norm and takes an Adam step on both networks. Returns the KL(old || new) summed
+/// over its samples and their count.
+fn minibatch_step(
+    state: &mut TrainerState,
+    b: &Batch,
+    idx: &[usize],
+    grads: &mut Gradients,
+    sums: &mut LossSums,
+    lr: f32,
+) -> (f64, usize) {
+    let cfg = &state.config;
+    let mb = idx.len();
+    // Advantage normalisation over the minibatch.
+    let (mut am, mut av) = (0.0f64, 0.0f64);
+    for &i in idx {
+        am += b.adv[i] as f64;
+    }
+    am /= mb as f64;
+    for &i in idx {
+        av += (b.adv[i] as f64 - am).powi(2);
+    }
+    let astd = libm::sqrt(av / (mb as f64 - 1.0).max(1.0)) + 1e-8;
+    let ctx = ChunkContext {
+        policy: &state.policy,
+        batch: b,
+        cfg,
+        kl_coef: state.kl_coef,
+        adv_mean: am,
+        adv_std: astd,
+        minibatch: mb,
+    };
+    grads.actor.iter_mut().for_each(|g| *g = 0.0);
+    grads.critic.iter_mut().for_each(|g| *g = 0.0);
+    let chunks: Vec<&[usize]> = idx.chunks(CHUNK).collect();
+    let results = map_chunks(&chunks, cfg.threads, |chunk| ctx.gradients(chunk));
+    let (mut kl, mut samples) = (0.0, 0);
+    for r in results {
+        for (g, x) in grads.actor.iter_mut().zip(&r.grad_actor) {
+            *g += x;
+        }
+        for (g, x) in grads.critic.iter_mut().zip(&r.grad_critic) {
+            *g += x;
+        }
+        sums.pg += r.pg_loss;
+        sums.v += r.v_loss;
+        sums.entropy += r.entropy;
+        sums.approx_kl += r.approx_kl;
+        sums.clipfrac += r.clipfrac;
+        sums.count += r.samples;
+        kl += r.kl;
+        samples += r.samples;
+    }
+    // Global gradient-norm clipping over both networks.
+    let sq: f64 = grads.actor.iter().chain(&grads.critic).map(|g| (*g as f64) * (*g as f64)).sum();
+    let norm_g = libm::sqrt(sq) as f32;
+    if norm_g > cfg.max_grad_norm && norm_g > 0.0 {
+        let k = cfg.max_grad_norm / (norm_g + 1e-6);
+        grads.actor.iter_mut().chain(grads.critic.iter_mut()).for_each(|g| *g *= k);
+    }
+    state.adam_actor.step(&mut state.policy.actor.params, &grads.actor, lr);
+    state.adam_critic.step(&mut state.policy.critic.params, &grads.critic, lr);
+    (kl, samples)
+}
+
+/// What the gradient of a chunk of a minibatch reads.
+struct ChunkContext<'a> {
+    policy: &'a Policy,
+    batch: &'a Batch,
+    cfg: &'a PpoConfig,
+    kl_coef: f32,
+    adv_mean: f64,
+    adv_std: f64,
+    minibatch: usize,
+}
+
+/// The gradients and loss terms of one chunk.
+struct ChunkResult {
+    grad_actor: Vec<f32>,
+    grad_critic: Vec<f32>,
+    pg_loss: f64,
+    v_loss: f64,
+    entropy: f64,
+    approx_kl: f64,
+    clipfrac: f64,
+    kl: f64,
+    samples: usize,
+}
+
+impl ChunkContext<'_> {
+    fn advantage(&self, x: f32) -> f32 {
+        if self.cfg.norm_adv {
+            ((x as f64 - self.adv_mean) / self.adv_std) as f32
+        } else {
+            x
+        }
+    }
+
+    /// Forward both networks over the chunk, the loss of each sample, backward.
+    fn gradients(&self, chunk: &[usize]) -> ChunkResult {
+        let (policy, b) = (self.policy, self.batch);
+        let (o, a) = (policy.observation_size(), policy.action_count());
+        let k = chunk.len();
+        let mut x = Vec::with_capacity(k * o);
+        for &i in chunk {
+            x.extend_from_slice(&b.obs[i * o..(i + 1) * o]);
+        }
+        let mut tape_a = Tape::default();
+        let mut tape_c = Tape::default();
+        let logits = policy.actor.forward(&x, k, &mut tape_a).to_vec();
+        let values = policy.critic.forward(&x, k, &mut tape_c).to_vec();
+        let mut d_logits = vec![0.0f32; k * a];
+        let mut d_values = vec![0.0f32; k];
+        let mut r = ChunkResult {
+            grad_actor: vec![0.0; policy.actor.params.len()],
+            grad_critic: vec![0.0; policy.critic.params.len()],
+            pg_loss: 0.0,
+            v_loss: 0.0,
+            entropy: 0.0,
+            approx_kl: 0.0,
+            clipfrac: 0.0,
+            kl: 0.0,
+            samples: k,
+        };
+        let inv = 1.0 / self.minibatch as f32;
+        let mut buffers = LossBuffers::new(a);
+        for (j, &i) in chunk.iter().enumerate() {
+            let d = &mut d_logits[j * a..(j + 1) * a];
+            let input = SampleInput {
+                logits: &logits[j * a..(j + 1) * a],
+                value: values[j],
+                action: b.actions[i] as usize,
+                old_logp: b.logp[i],
+                old_probs: &b.probs[i * a..(i + 1) * a],
+                old_value: b.values[i],
+                advantage: self.advantage(b.adv[i]),
+                ret: b.returns[i],
+            };
+            let s = sample_loss_into(&input, self.cfg, self.kl_coef, &mut buffers, d);
+            d.iter_mut().for_each(|x| *x *= inv);
+            d_values[j] = s.d_value * inv;
+            r.pg_loss += s.pg as f64;
+            r.v_loss += s.v as f64;
+            r.entropy += s.entropy as f64;
+            r.approx_kl += s.approx_kl as f64;
+            r.clipfrac += s.clipped as u8 as f64;
+            r.kl += s.kl as f64;
+        }
+        policy.actor.backward(&mut tape_a, &d_logits, &mut r.grad_actor);
+        policy.critic.backward(&mut tape_c, &d_values, &mut r.grad_critic);
+        r
+    }
+}

@@ -1,0 +1,296 @@
+//! Plane geometry of footprints: the box footprint, small convex polygons with their moments and
+//! the integrals the friction model needs, the paper's lever integral I(X, Y), and overlap tests of
+//! start configurations (through parry, rapier's geometry crate).
+
+use rapier2d::parry::query::intersection_test;
+use rapier2d::parry::shape::{Ball, Cuboid};
+use rapier2d::prelude::{Pose as Isometry, Vector};
+
+use serde::{Deserialize, Serialize};
+
+use crate::math::V2;
+
+/// A pose on the floor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// x (m).
+    pub x: f64,
+    /// y (m).
+    pub y: f64,
+    /// Heading (rad).
+    #[serde(default)]
+    pub angle: f64,
+}
+
+impl Pose {
+    /// The position.
+    pub fn pos(&self) -> V2 {
+        V2::new(self.x, self.y)
+    }
+}
+
+/// An axis-aligned rectangle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rect {
+    /// Lower x (m).
+    pub x_min: f64,
+    /// Upper x (m).
+    pub x_max: f64,
+    /// Lower y (m).
+    pub y_min: f64,
+    /// Upper y (m).
+    pub y_max: f64,
+}
+
+impl Rect {
+    /// Is the point strictly inside?
+    pub fn contains(&self, p: V2) -> bool {
+        p.x > self.x_min && p.x < self.x_max && p.y > self.y_min && p.y < self.y_max
+    }
+}
+
+/// `I(X, Y)`: the integral of |r| over an X x Y rectangle about its centre (m^3), in the paper's
+/// closed form `X^3/12 (sin p / cos^2 p + ln((1 + sin p)/cos p)) - Y^3/12 (-cos p / sin^2 p +
+/// ln|tan(p/2)|)` with `p = atan(Y/X)`.
+pub fn lever_integral(x: f64, y: f64) -> f64 {
+    let p = libm::atan2(y, x);
+    let (s, c) = (libm::sin(p), libm::cos(p));
+    x * x * x / 12.0 * (s / (c * c) + libm::log((1.0 + s) / c))
+        - y * y * y / 12.0 * (-c / (s * s) + libm::log(libm::fabs(libm::tan(p / 2.0))))
+}
+
+/// A rectangular footprint on the floor: centre, orientation and half-extents.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footprint {
+    /// Centre in world coordinates (m).
+    pub centre: V2,
+    /// Orientation (rad).
+    pub angle: f64,
+    /// Half-extent along the box's own x axis (m).
+    pub half_x: f64,
+    /// Half-extent along the box's own y axis (m).
+    pub half_y: f64,
+}
+
+impl Footprint {
+    /// The four corners relative to the centre, counter-clockwise.
+    pub fn corners_rel(&self) -> [V2; 4] {
+        let (s, c) = (libm::sin(self.angle), libm::cos(self.angle));
+        let (a, b) = (self.half_x, self.half_y);
+        [
+            V2::new(-a, -b).rotated(c, s),
+            V2::new(a, -b).rotated(c, s),
+            V2::new(a, b).rotated(c, s),
+            V2::new(-a, b).rotated(c, s),
+        ]
+    }
+
+    /// Footprint area (m^2).
+    pub fn area(&self) -> f64 {
+        4.0 * self.half_x * self.half_y
+    }
+}
+
+/// Most vertices a convex quadrilateral clipped by one line can have.
+const MAX_VERTS: usize = 6;
+
+/// A small convex polygon (counter-clockwise), stored inline: no allocation.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Polygon {
+    v: [V2; MAX_VERTS],
+    n: usize,
+}
+
+impl Polygon {
+    /// A polygon from its counter-clockwise vertices (at most 6; extra ones are ignored).
+    pub fn from_slice(pts: &[V2]) -> Self {
+        let mut p = Polygon::default();
+        for &q in pts.iter().take(MAX_VERTS) {
+            p.v[p.n] = q;
+            p.n += 1;
+        }
+        p
+    }
+
+    /// The vertices.
+    pub fn vertices(&self) -> &[V2] {
+        &self.v[..self.n]
+    }
+
+    /// Keeps the part with y < line (`below`) or y >= line (Sutherland-Hodgman, one plane).
+    pub fn clip_y(&self, line: f64, below: bool) -> Polygon {
+        let inside = |p: V2| if below { p.y < line } else { p.y >= line };
+        let mut out = Polygon::default();
+        for i in 0..self.n {
+            let a = self.v[i];
+            let b = self.v[(i + 1) % self.n];
+            let (ia, ib) = (inside(a), inside(b));
+            if ia && out.n < MAX_VERTS {
+                out.v[out.n] = a;
+                out.n += 1;
+            }
+            if ia != ib && out.n < MAX_VERTS {
+                let t = (line - a.y) / (b.y - a.y);
+                out.v[out.n] = V2::new(a.x + t * (b.x - a.x), line);
+                out.n += 1;
+            }
+        }
+        out
+    }
+
+    /// Signed area (positive for counter-clockwise).
+    pub fn area(&self) -> f64 {
+        let mut s = 0.0;
+        for i in 0..self.n {
+            s += self.v[i].cross(self.v[(i + 1) % self.n]);
+        }
+        0.5 * s
+    }
+
+    /// First moment: integral of r dA (area times centroid).
+    pub fn first_moment(&self) -> V2 {
+        let mut m = V2::default();
+        for i in 0..self.n {
+            let (a, b) = (self.v[i], self.v[(i + 1) % self.n]);
+            let w = a.cross(b);
+            m = m + (a + b) * (w / 6.0);
+        }
+        m
+    }
+
+    /// `(Phi(c), G(c))`: the integrals of |r - c| and of (r - c)/|r - c| over the polygon.
+    ///
+    /// Each edge spans a signed triangle with c. With the edge's unit direction d, outward
+    /// normal n, signed distance h = (p - c).n and abscissa t = (p - c).d, the triangle gives
+    /// `h/6 [t |p| + h^2 asinh(t/|h|)]` to Phi and `h/2 [h n asinh(t/|h|) + d |p|]` to G,
+    /// evaluated between the edge's end points.
+    pub fn phi_and_grad(&self, c: V2) -> (f64, V2) {
+        let mut phi = 0.0;
+        let mut grad = V2::default();
+        for i in 0..self.n {
+            let p = self.v[i] - c;
+            let q = self.v[(i + 1) % self.n] - c;
+            let e = q - p;
+            let len = e.len();
+            if len == 0.0 {
+                continue;
+            }
+            let d = e * (1.0 / len);
+            let n = V2::new(d.y, -d.x);
+            let h = p.dot(n);
+            let ah = h.abs();
+            // A triangle of (relative) height below 1e-12 contributes nothing measurable.
+            if ah <= 1e-12 * len {
+                continue;
+            }
+            let (t1, t2) = (p.dot(d), q.dot(d));
+            let (lp, lq) = (p.len(), q.len());
+            let dasinh = asinh_difference(t1, lp, t2, lq, ah);
+            phi += h / 6.0 * (t2 * lq - t1 * lp + h * h * dasinh);
+            grad = grad + (n * (h * dasinh) + d * (lq - lp)) * (h / 2.0);
+        }
+        (phi, grad)
+    }
+}
+
+/// `asinh(t2 / h) - asinh(t1 / h)` for h > 0, given `l = sqrt(h^2 + t^2)` of each end, with one
+/// logarithm: `asinh(t / h) = sign(t) ln((|t| + l) / h)`, and the two terms combine into the log
+/// of a ratio (same signs) or of a product (opposite signs), free of cancellation.
+fn asinh_difference(t1: f64, l1: f64, t2: f64, l2: f64, h: f64) -> f64 {
+    let (a1, a2) = (t1.abs() + l1, t2.abs() + l2);
+    match (t1 < 0.0, t2 < 0.0) {
+        (false, false) => libm::log(a2 / a1),
+        (true, true) => libm::log(a1 / a2),
+        (true, false) => libm::log(a1 * a2 / (h * h)),
+        (false, true) => -libm::log(a1 * a2 / (h * h)),
+    }
+}
+
+/// A shape for overlap tests of start configurations.
+#[derive(Clone, Copy, Debug)]
+pub enum Shape2 {
+    /// A disc.
+    Disc {
+        /// Centre.
+        centre: V2,
+        /// Radius.
+        radius: f64,
+    },
+    /// A rectangle.
+    Rect {
+        /// Centre and orientation.
+        pose: Pose,
+        /// Half-extent along its x axis.
+        half_x: f64,
+        /// Half-extent along its y axis.
+        half_y: f64,
+    },
+}
+
+/// Do two shapes overlap?
+pub fn overlaps(a: &Shape2, b: &Shape2) -> bool {
+    fn parts(s: &Shape2) -> (Isometry, Box<dyn rapier2d::parry::shape::Shape>) {
+        match *s {
+            Shape2::Disc { centre, radius } => (
+                Isometry::new(Vector::new(centre.x as f32, centre.y as f32), 0.0),
+                Box::new(Ball::new(radius as f32)),
+            ),
+            Shape2::Rect { pose, half_x, half_y } => (
+                Isometry::new(Vector::new(pose.x as f32, pose.y as f32), pose.angle as f32),
+                Box::new(Cuboid::new(Vector::new(half_x as f32, half_y as f32))),
+            ),
+        }
+    }
+    let (pa, sa) = parts(a);
+    let (pb, sb) = parts(b);
+    intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref()).map(|r| r.intersecting).unwrap_or(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Midpoint quadrature of |r| over the rectangle.
+    fn quad(x: f64, y: f64, n: usize) -> f64 {
+        let (hx, hy) = (x / n as f64, y / n as f64);
+        let mut s = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let px = -x / 2.0 + (i as f64 + 0.5) * hx;
+                let py = -y / 2.0 + (j as f64 + 0.5) * hy;
+                s += libm::sqrt(px * px + py * py);
+            }
+        }
+        s * hx * hy
+    }
+
+    /// FACTS' half-width form.
+    fn half_width_form(x: f64, y: f64) -> f64 {
+        let (a, b) = (x / 2.0, y / 2.0);
+        let d = libm::sqrt(a * a + b * b);
+        4.0 * (2.0 * a * b * d + a.powi(3) * libm::log((b + d) / a) + b.powi(3) * libm::log((a + d) / b))
+            / 6.0
+    }
+
+    #[test]
+    fn lever_integral_matches_check_values_quadrature_and_the_polygon_form() {
+        // FACTS: I / s^2 = 0.3826 s for a square.
+        for s in [0.1, 0.4529, 1.0, 2.0] {
+            assert!((lever_integral(s, s) / (s * s * s) - 0.3826).abs() < 5e-5);
+        }
+        // FACTS gives 0.035545; the exact value is 0.0355426 (they agree to 4 significant figures).
+        assert!((lever_integral(0.4529, 0.4529) - 0.035545).abs() < 5e-6);
+        assert!((lever_integral(0.453, 0.967) - 0.1237).abs() < 5e-5);
+        assert!((lever_integral(0.453, 0.967) / (0.453 * 0.967) - 0.2824).abs() < 5e-5);
+        for (x, y) in [(0.453, 0.967), (1.0, 0.1), (0.3, 0.7), (2.0, 1.0)] {
+            let i = lever_integral(x, y);
+            assert!((i - quad(x, y, 2000)).abs() / i < 1e-5, "{x} {y}");
+            assert!((i - half_width_form(x, y)).abs() / i < 1e-12);
+            let fp = Footprint { centre: V2::default(), angle: 0.7, half_x: x / 2.0, half_y: y / 2.0 };
+            let (phi, g) = Polygon::from_slice(&fp.corners_rel()).phi_and_grad(V2::default());
+            assert!((i - phi).abs() / i < 1e-12 && g.len() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,276 @@
+//! The one training recipe: what `pushwork train` takes, what `reproduce` runs for every cell of
+//! the grid, and what the browser's trainer uses, with the project's measured defaults in one
+//! place. A recipe turns into the task config and PPO config it trains with, the trainer, and the
+//! `pushwork train ...` command that reproduces it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::env::Env;
+use crate::error::Error;
+use crate::io::policy_file::PolicyFile;
+use crate::rl::ppo::{PpoConfig, Trainer, UpdateStats};
+use crate::task::config::TaskConfig;
+use crate::task::cost::CostVariant;
+
+/// Start noise of training and evaluation (m and rad). With a fixed start and a greedy policy all
+/// 30 evaluation episodes would be one episode; a policy trained without noise reached only 0.63
+/// to 0.87 greedy success on noisy starts (README, *Training*).
+pub const START_NOISE: f64 = 0.05;
+
+/// The mass task's default entropy coefficient. Its reward is sparse (0 until success): a 0.01
+/// bonus kept the policy near uniform (entropy 1.19 of 1.39 after 300k steps, greedy success
+/// 0.23), 0.001 lets it converge (entropy 0.08, greedy success 1.00).
+pub const MASS_ENT_COEF: f32 = 0.001;
+
+/// The shaping weight k of a task's training (measured, docs/training.md): 10 for the friction
+/// task (success reward 10), 30 for the mass task (success reward 100; with k = 10 two of ten
+/// configurations never learnt to finish).
+pub fn training_shaping(task: &str) -> f64 {
+    if task == "mass" {
+        30.0
+    } else {
+        10.0
+    }
+}
+
+/// PPO settings that a recipe may override (unset ones keep the preset's value, or the task's
+/// default where the recipe has one).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PpoOverrides {
+    /// Adam's learning rate.
+    pub learning_rate: Option<f32>,
+    /// Parallel envs.
+    pub num_envs: Option<usize>,
+    /// Steps per env per rollout.
+    pub num_steps: Option<usize>,
+    /// Minibatch size.
+    pub minibatch_size: Option<usize>,
+    /// Epochs per update.
+    pub update_epochs: Option<usize>,
+    /// Entropy coefficient (default: the preset's, [`MASS_ENT_COEF`] for the mass task).
+    pub ent_coef: Option<f32>,
+    /// Discount.
+    pub gamma: Option<f32>,
+    /// GAE lambda.
+    pub gae_lambda: Option<f32>,
+    /// Surrogate clip coefficient.
+    pub clip_coef: Option<f32>,
+    /// Hidden layer widths.
+    pub hidden: Option<Vec<usize>>,
+}
+
+/// Everything a training run is made of.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Recipe {
+    /// Task name: `friction` or `mass` (default: friction).
+    pub task: String,
+    /// Cost variant (default: pushing-running, the paper's).
+    pub cost: CostVariant,
+    /// Seed of the trainer (default: 1).
+    pub seed: u64,
+    /// Environment steps (default: 1,000,000).
+    pub steps: u64,
+    /// Hyperparameter preset: `default` or `paper` (default: default).
+    pub preset: String,
+    /// Train on one start configuration only (mass task: 0 to 7 are the eight of the layout,
+    /// higher ones further turns of the scene) (default: none, every configuration).
+    pub configuration: Option<usize>,
+    /// Start noise of the training episodes, m and rad (default: [`START_NOISE`]).
+    pub start_noise: f64,
+    /// Weight of the potential-based shaping term (default: [`training_shaping`] of the task;
+    /// 0 gives the paper's reward exactly).
+    pub shaping: Option<f64>,
+    /// PPO overrides.
+    pub ppo: PpoOverrides,
+    /// Threads for rollouts and gradients, 0 for all cores (default: 0; results do not depend on it).
+    #[serde(skip)]
+    pub threads: usize,
+}
+
+impl Default for Recipe {
+    fn default() -> Self {
+        Recipe {
+            task: "friction".into(),
+            cost: CostVariant::PushingRunning,
+            seed: 1,
+            steps: 1_000_000,
+            preset: "default".into(),
+            configuration: None,
+            start_noise: START_NOISE,
+            shaping: None,
+            ppo: PpoOverrides::default(),
+            threads: 0,
+        }
+    }
+}
+
+/// What a finished training gives.
+#[derive(Clone, Debug)]
+pub struct Trained {
+    /// The policy file (policy, task, normalisers, the command).
+    pub file: PolicyFile,
+    /// Statistics of every update.
+    pub history: Vec<UpdateStats>,
+}
+
+impl Recipe {
+    /// The recipe of a task and cost variant, every other field at its default.
+    pub fn new(task: &str, cost: CostVariant) -> Recipe {
+        Recipe { task: task.into(), cost, ..Recipe::default() }
+    }
+
+    /// The shaping weight this recipe trains with.
+    pub fn shaping(&self) -> f64 {
+        self.shaping.unwrap_or_else(|| training_shaping(&self.task))
+    }
+
+    /// The task config it trains on (validated).
+    pub fn task_config(&self) -> Result<TaskConfig, Error> {
+        let mut task = TaskConfig::named(&self.task)?;
+        if let Some(k) = self.configuration {
+            task = task.only_configuration(k)?;
+        }
+        task.start_noise = self.start_noise;
+        task.shaping = self.shaping();
+        task.validate()?;
+        Ok(task)
+    }
+
+    /// The PPO config it trains with (validated).
+    pub fn ppo_config(&self) -> Result<PpoConfig, Error> {
+        let mut c = PpoConfig::preset(&self.preset)?;
+        c.total_steps = self.steps;
+        c.threads = self.threads;
+        if self.task == "mass" && self.preset == "default" {
+            c.ent_coef = MASS_ENT_COEF;
+        }
+        let o = &self.ppo;
+        macro_rules! set {
+            ($($field:ident),*) => {
+                $(if let Some(v) = o.$field.clone() {
+                    c.$field = v;
+                })*
+            };
+        }
+        set!(
+            learning_rate,
+            num_envs,
+            num_steps,
+            minibatch_size,
+            update_epochs,
+            ent_coef,
+            gamma,
+            gae_lambda,
+            clip_coef,
+            hidden
+        );
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks the whole recipe: the task, the cost and the PPO settings.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.task_config()?;
+        self.ppo_config()?;
+        Ok(())
+    }
+
+    /// The `pushwork train ...` command line that runs this recipe (`out` is the policy file).
+    pub fn command(&self, out: &str) -> String {
+        let mut c = format!(
+            "pushwork train --task {} --cost {} --seed {} --steps {} --shaping {} --start-noise {}",
+            self.task,
+            self.cost.name(),
+            self.seed,
+            self.steps,
+            self.shaping(),
+            self.start_noise
+        );
+        if let Some(k) = self.configuration {
+            c += &format!(" --configuration {k}");
+        }
+        if self.preset != "default" {
+            c += &format!(" --preset {}", self.preset);
+        }
+        let o = &self.ppo;
+        let mut flag = |name: &str, v: Option<String>| {
+            if let Some(v) = v {
+                c += &format!(" --{name} {v}");
+            }
+        };
+        flag("lr", o.learning_rate.map(|x| x.to_string()));
+        flag("num-envs", o.num_envs.map(|x| x.to_string()));
+        flag("num-steps", o.num_steps.map(|x| x.to_string()));
+        flag("minibatch", o.minibatch_size.map(|x| x.to_string()));
+        flag("epochs", o.update_epochs.map(|x| x.to_string()));
+        flag("ent-coef", o.ent_coef.map(|x| x.to_string()));
+        flag("gamma", o.gamma.map(|x| x.to_string()));
+        flag("gae-lambda", o.gae_lambda.map(|x| x.to_string()));
+        flag("clip", o.clip_coef.map(|x| x.to_string()));
+        flag(
+            "hidden",
+            o.hidden.as_ref().map(|h| h.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")),
+        );
+        c + &format!(" --out {out}")
+    }
+
+    /// A trainer of this recipe, over fresh envs.
+    pub fn trainer(&self) -> Result<Trainer<Env>, Error> {
+        let (task, ppo) = (self.task_config()?, self.ppo_config()?);
+        let envs =
+            (0..ppo.num_envs).map(|_| Env::new(task.clone(), self.cost)).collect::<Result<Vec<_>, _>>()?;
+        Trainer::new(envs, ppo, self.seed)
+    }
+
+    /// The policy file of a trainer of this recipe, recording `command`.
+    pub fn policy_file(&self, trainer: &Trainer<Env>, command: String) -> Result<PolicyFile, Error> {
+        Ok(PolicyFile::from_trainer(trainer, &self.task_config()?, self.cost, command))
+    }
+
+    /// Trains to the end, calling `progress` after every update; the policy file records
+    /// `command`.
+    pub fn train(&self, command: String, mut progress: impl FnMut(&UpdateStats)) -> Result<Trained, Error> {
+        let mut trainer = self.trainer()?;
+        let mut history = Vec::new();
+        while !trainer.done() {
+            let s = trainer.update()?;
+            progress(&s);
+            history.push(s);
+        }
+        Ok(Trained { file: self.policy_file(&trainer, command)?, history })
+    }
+}
+
+/// Progress over a run of updates: the episodes that ended in them, their success rate and the
+/// mean pushing energy of their successes (weighted by episodes, from each update's statistics).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Progress {
+    /// Episodes that ended.
+    pub episodes: usize,
+    /// Their success rate (NaN if none).
+    pub success_rate: f64,
+    /// Mean pushing energy of the successful ones (NaN if none).
+    pub success_energy: f64,
+}
+
+impl Progress {
+    /// Combines the statistics of consecutive updates.
+    pub fn of(updates: &[UpdateStats]) -> Progress {
+        let (mut eps, mut succ, mut energy) = (0usize, 0.0f64, 0.0f64);
+        for u in updates.iter().filter(|u| u.episodes > 0) {
+            eps += u.episodes;
+            let s = u.success_rate * u.episodes as f64;
+            succ += s;
+            if s > 0.0 {
+                energy += u.success_energy * s;
+            }
+        }
+        Progress {
+            episodes: eps,
+            success_rate: if eps > 0 { succ / eps as f64 } else { f64::NAN },
+            success_energy: if succ > 0.0 { energy / succ } else { f64::NAN },
+        }
+    }
+}
