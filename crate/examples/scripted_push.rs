@@ -6,7 +6,7 @@
 //!
 //! `cargo run --release --example scripted_push -- [policy.json]`
 use pushwork::io::PolicyFile;
-use pushwork::math::V2;
+use pushwork::math::DVec2;
 use pushwork::rl::PolicyScratch;
 use pushwork::{CostVariant, Env, TaskConfig};
 
@@ -17,7 +17,7 @@ fn wrap(a: f64) -> f64 {
 }
 
 /// Action that drives the robot towards `p` (turn until it faces `p`, then forward).
-fn towards(env: &Env, p: V2) -> i64 {
+fn towards(env: &Env, p: DVec2) -> i64 {
     let (r, h) = env.world().unwrap().robot_pose();
     let d = p - r;
     let err = wrap(d.y.atan2(d.x) - h);
@@ -61,12 +61,12 @@ fn l_push(turn_x: f64) -> impl FnMut(&Env) -> i64 {
         let (r, _) = w.robot_pose();
         match phase {
             // Push along +x, aiming through the box centre at a point on y = box start y.
-            0 if b.x < turn_x => towards(env, V2::new(b.x + 1.0, -0.4)),
+            0 if b.x < turn_x => towards(env, DVec2::new(b.x + 1.0, -0.4)),
             // Go round below the box: down to y = -1.15, then along under it.
-            1 if r.y > -1.05 => towards(env, V2::new(r.x, -1.15)),
-            2 if (r.x - b.x).abs() > 0.04 => towards(env, V2::new(b.x, -1.15)),
+            1 if r.y > -1.05 => towards(env, DVec2::new(r.x, -1.15)),
+            2 if (r.x - b.x).abs() > 0.04 => towards(env, DVec2::new(b.x, -1.15)),
             // Push up through the box centre towards the goal.
-            3 => towards(env, V2::new(b.x, b.y + 1.0)),
+            3 => towards(env, DVec2::new(b.x, b.y + 1.0)),
             // A phase is over: stop for one step and go on to the next.
             _ => {
                 phase += 1;

@@ -3,8 +3,8 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use pushwork::env::{rollout_digest, RewardCase};
+use pushwork::math::DVec2;
 use pushwork::math::SeededRng as EnvRng;
-use pushwork::math::V2;
 use pushwork::task::{Layout, TaskConfig};
 use pushwork::{Action, CostVariant, Env, Error, VecEnv};
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
@@ -78,7 +78,7 @@ fn friction_task_reward_cases() {
     }
     assert!(first_push.is_some_and(|k| k < 10), "{first_push:?}");
     // The box in the goal region: success, +10, terminated.
-    env.world_mut().unwrap().place_box(0, V2::new(1.8, 1.0), 0.0);
+    env.world_mut().unwrap().place_box(0, DVec2::new(1.8, 1.0), 0.0);
     let s = env.step(3).unwrap();
     assert!(s.terminated && s.info.success);
     assert_eq!((s.reward, s.info.case), (10.0, RewardCase::Success));

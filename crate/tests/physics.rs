@@ -2,7 +2,7 @@
 //! substep convergence, and exact work against the paper's E(t).
 #![cfg(not(target_arch = "wasm32"))]
 
-use pushwork::math::V2;
+use pushwork::math::DVec2;
 use pushwork::sim::geometry::lever_integral;
 use pushwork::sim::World;
 use pushwork::sim::{Floor, GRAVITY};
@@ -26,7 +26,7 @@ fn sliding_box_decelerates_at_mu_g_and_its_work_is_mu_m_g_distance() {
     for (y, mu) in [(-1.0, 0.2), (1.0, 0.8)] {
         let mut w = world_with_box(TaskConfig::friction(), Pose { x: -1.0, y, angle: 0.3 });
         let v0 = 1.2;
-        w.set_box_velocity(0, V2::new(v0, 0.0), 0.0);
+        w.set_box_velocity(0, DVec2::new(v0, 0.0), 0.0);
         let start = w.box_pose(0).0;
         w.step((0.0, 0.0), 1);
         let mut work = w.box_steps()[0].exact_work;
@@ -42,10 +42,10 @@ fn sliding_box_decelerates_at_mu_g_and_its_work_is_mu_m_g_distance() {
             work += w.box_steps()[0].exact_work;
         }
         let (v, om) = w.box_velocity(0);
-        assert_eq!((v, om), (V2::default(), 0.0), "the box comes to rest exactly");
+        assert_eq!((v, om), (DVec2::ZERO, 0.0), "the box comes to rest exactly");
         // Backward Euler travels v0 dt / 2 less than the continuous v0^2 / (2 mu g); allow one
         // substep of travel.
-        let d = (w.box_pose(0).0 - start).len();
+        let d = (w.box_pose(0).0 - start).length();
         let stop = v0 * v0 / (2.0 * mu * GRAVITY);
         assert!((d - stop).abs() < v0 * w.dt(), "stopping distance {d} vs {stop}");
         let expect = mu * 10.0 * GRAVITY * d;
@@ -56,7 +56,7 @@ fn sliding_box_decelerates_at_mu_g_and_its_work_is_mu_m_g_distance() {
 #[test]
 fn spinning_box_feels_the_torque_mu_p_i() {
     let mut w = world_with_box(TaskConfig::friction(), Pose { x: 0.0, y: -1.0, angle: 0.0 });
-    w.set_box_velocity(0, V2::default(), 4.0);
+    w.set_box_velocity(0, DVec2::ZERO, 4.0);
     w.step((0.0, 0.0), 1);
     let (_, w1) = w.box_velocity(0);
     w.step((0.0, 0.0), 5);
@@ -66,13 +66,13 @@ fn spinning_box_feels_the_torque_mu_p_i() {
     let s = 0.4529;
     let expect = 0.2 * m * GRAVITY / (s * s) * lever_integral(s, s);
     assert!(rel(torque, expect) < 0.02, "torque {torque} vs mu p I {expect}");
-    assert!(v.len() < 1e-6, "a pure spin stays a pure spin: {v:?}");
+    assert!(v.length() < 1e-6, "a pure spin stays a pure spin: {v:?}");
 }
 
 #[test]
 fn breakaway_force_is_mu_m_g_and_static_friction_holds_without_creep() {
     let mu_m_g = 0.2 * 10.0 * GRAVITY;
-    for dir in [V2::new(1.0, 0.0), V2::new(0.6, -0.8)] {
+    for dir in [DVec2::new(1.0, 0.0), DVec2::new(0.6, -0.8)] {
         let mut w = world_with_box(TaskConfig::friction(), Pose { x: -1.0, y: -1.2, angle: 0.4 });
         let before = w.box_pose(0);
         w.set_box_force(0, dir * (0.98 * mu_m_g));
@@ -80,12 +80,12 @@ fn breakaway_force_is_mu_m_g_and_static_friction_holds_without_creep() {
             w.step((0.0, 0.0), 10);
         }
         assert_eq!(w.box_pose(0), before, "below breakaway the box must not move at all");
-        assert_eq!(w.box_velocity(0), (V2::default(), 0.0));
+        assert_eq!(w.box_velocity(0), (DVec2::ZERO, 0.0));
         // 2% above: it moves, with acceleration (F - mu m g)/m.
         w.set_box_force(0, dir * (1.02 * mu_m_g));
         w.step((0.0, 0.0), 10);
         let (v, _) = w.box_velocity(0);
-        let a = v.len() / 0.1;
+        let a = v.length() / 0.1;
         let expect = 0.02 * mu_m_g / 10.0;
         assert!(rel(a, expect) < 0.05, "acceleration {a} vs {expect}");
         assert!((v.x * dir.y - v.y * dir.x).abs() < 1e-6, "moves along the force");
@@ -98,7 +98,7 @@ fn straddling_box_feels_the_area_weighted_friction() {
     let s = 0.4529;
     let y = 0.5 * s - 0.3 * s;
     let mut w = world_with_box(TaskConfig::friction(), Pose { x: -1.0, y, angle: 0.0 });
-    w.set_box_velocity(0, V2::new(1.0, 0.0), 0.0);
+    w.set_box_velocity(0, DVec2::new(1.0, 0.0), 0.0);
     w.step((0.0, 0.0), 1);
     let (v1, w1) = w.box_velocity(0);
     w.step((0.0, 0.0), 3);
@@ -137,7 +137,7 @@ fn pushed_box_never_tunnels_through_the_wall_or_the_robot() {
     assert!(pushed >= 290, "pushing detected on {pushed} of 300 steps");
     // A box flung at 15 m/s into the wall stays inside.
     let mut w = world_with_box(TaskConfig::friction(), Pose { x: 2.5, y: -1.0, angle: 0.0 });
-    w.set_box_velocity(0, V2::new(15.0, 0.0), 0.0);
+    w.set_box_velocity(0, DVec2::new(15.0, 0.0), 0.0);
     for _ in 0..20 {
         w.step((0.0, 0.0), 10);
         assert!(w.box_pose(0).0.x < room.x_max, "{:?}", w.box_pose(0));
@@ -174,7 +174,7 @@ fn exact_work_equals_e_for_pure_motions_and_stays_below_it_for_combined_ones() {
     cfg.layout = pushwork::task::Layout::Fixed;
     let start = |w: &World, i| w.footprint(i);
     let b = cfg.boxes[0];
-    let check = |v: V2, om: f64, pure: bool| {
+    let check = |v: DVec2, om: f64, pure: bool| {
         let mut w = World::new(
             &cfg.scene(),
             &Pose { x: -2.5, y: -2.0, angle: 0.0 },
@@ -186,8 +186,14 @@ fn exact_work_equals_e_for_pure_motions_and_stays_below_it_for_combined_ones() {
             w.step((0.0, 0.0), cfg.substeps);
             let fp1 = w.footprint(0);
             let st = w.box_steps()[0];
-            let e =
-                pushing_energy(0.5, b.mass, b.size_x, b.size_y, (fp1.centre - fp0.centre).len(), st.rotation);
+            let e = pushing_energy(
+                0.5,
+                b.mass,
+                b.size_x,
+                b.size_y,
+                (fp1.centre - fp0.centre).length(),
+                st.rotation,
+            );
             if pure {
                 assert!(
                     (st.exact_work - e).abs() <= 1e-3 * e.max(1e-3),
@@ -203,13 +209,13 @@ fn exact_work_equals_e_for_pure_motions_and_stays_below_it_for_combined_ones() {
             }
         }
     };
-    check(V2::new(0.8, -0.3), 0.0, true);
-    check(V2::default(), -3.0, true);
+    check(DVec2::new(0.8, -0.3), 0.0, true);
+    check(DVec2::ZERO, -3.0, true);
     for (v, om) in [
-        (V2::new(0.5, 0.0), 2.0),
-        (V2::new(0.1, 0.3), -4.0),
-        (V2::new(1.0, 1.0), 0.5),
-        (V2::new(0.05, 0.0), 5.0),
+        (DVec2::new(0.5, 0.0), 2.0),
+        (DVec2::new(0.1, 0.3), -4.0),
+        (DVec2::new(1.0, 1.0), 0.5),
+        (DVec2::new(0.05, 0.0), 5.0),
     ] {
         check(v, om, false);
     }

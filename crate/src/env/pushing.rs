@@ -12,7 +12,7 @@ use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use crate::env::info::{Info, RewardCase, Step};
 use crate::env::recorder::{low_band_part, Recorder};
 use crate::error::Error;
-use crate::math::{uniform, Fnv1a, SeededRng, V2};
+use crate::math::{uniform, DVec2, Fnv1a, SeededRng};
 use crate::sim::geometry::{Footprint, Pose};
 use crate::sim::robot::Action;
 use crate::sim::world::{Scene, World, MAX_BOXES};
@@ -31,7 +31,7 @@ pub fn distance_to_go(cfg: &TaskConfig, world: &World) -> f64 {
         }
         Goal::LeaveCircle { radius } => {
             let o = cfg.robot_start.pos();
-            let far = (0..world.box_count()).map(|i| (world.box_pose(i).0 - o).len()).fold(0.0, f64::max);
+            let far = (0..world.box_count()).map(|i| (world.box_pose(i).0 - o).length()).fold(0.0, f64::max);
             (radius - far).max(0.0)
         }
     }
@@ -291,7 +291,7 @@ impl Env {
         let world = self.world.as_mut().expect("stepped after reset");
         let n = world.box_count();
         let mut start_fp =
-            [Footprint { centre: V2::default(), angle: 0.0, half_x: 0.0, half_y: 0.0 }; MAX_BOXES];
+            [Footprint { centre: DVec2::ZERO, angle: 0.0, half_x: 0.0, half_y: 0.0 }; MAX_BOXES];
         for (i, fp) in start_fp.iter_mut().enumerate().take(n) {
             *fp = world.footprint(i);
         }
@@ -303,7 +303,7 @@ impl Env {
         for (i, (start, b)) in start_fp.iter().zip(&cfg.boxes).enumerate().take(n) {
             let st = world.box_steps()[i];
             let end = world.footprint(i);
-            let dx = (end.centre - start.centre).len();
+            let dx = (end.centre - start.centre).length();
             if dx > 0.0 || st.rotation != 0.0 {
                 // E(t) uses the area-weighted mu under the box, averaged over the step's two ends.
                 let mu = 0.5 * (cfg.floor.mean_mu(start) + cfg.floor.mean_mu(&end));
@@ -330,7 +330,7 @@ impl Env {
                 let mut outside = 0;
                 let mut which = None;
                 for i in 0..world.box_count() {
-                    if (world.box_pose(i).0 - o).len() > radius {
+                    if (world.box_pose(i).0 - o).length() > radius {
                         outside += 1;
                         which = Some(i);
                     }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::V2;
+use crate::math::DVec2;
 
 /// A compact summary of a finished episode (no allocation).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -78,8 +78,8 @@ impl Recorder {
 }
 
 /// Length of the part of segment a-b with y < split.
-pub(crate) fn low_band_part(a: V2, b: V2, split: f64) -> f64 {
-    let len = (b - a).len();
+pub(crate) fn low_band_part(a: DVec2, b: DVec2, split: f64) -> f64 {
+    let len = (b - a).length();
     let (la, lb) = (a.y < split, b.y < split);
     match (la, lb) {
         (true, true) => len,

@@ -1,13 +1,17 @@
-//! The maths every layer shares: the vector type, the seeded generator, and range checks of
-//! user input.
+//! The maths every layer shares: the vector type, the seeded generator, the FNV-1a digest and
+//! range checks of user input.
 
 mod fnv;
 mod rng;
-mod vec;
+
+/// The 2D vector of the physics maths: glam's f64 vector, from the glam that rapier itself uses
+/// (through `rapier2d::glamx`), so the tree holds one glam. Its `dot`, `perp_dot`, `length` and
+/// `rotate` are plain IEEE arithmetic (and a correctly rounded square root), identical natively
+/// and in wasm.
+pub use rapier2d::glamx::DVec2;
 
 pub use self::fnv::Fnv1a;
 pub use self::rng::{uniform, SeededRng};
-pub use self::vec::V2;
 
 use crate::error::Error;
 

@@ -22,7 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::V2;
+use crate::math::DVec2;
 use crate::sim::geometry::{lever_integral, Footprint, Polygon};
 
 /// The friction field: two bands meeting at the line y = `split_y` (a uniform floor has the same
@@ -51,7 +51,7 @@ impl Floor {
     }
 
     /// mu at a point.
-    pub fn mu_at(&self, p: V2) -> f64 {
+    pub fn mu_at(&self, p: DVec2) -> f64 {
         if p.y < self.split_y {
             self.mu_below
         } else {
@@ -60,7 +60,7 @@ impl Floor {
     }
 
     /// Is the point on the low-friction side (y below the split)?
-    pub fn is_low_band(&self, p: V2) -> bool {
+    pub fn is_low_band(&self, p: DVec2) -> bool {
         p.y < self.split_y
     }
 
@@ -129,7 +129,7 @@ impl Pieces {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Wrench {
     /// Friction force (N), world frame.
-    pub force: V2,
+    pub force: DVec2,
     /// Friction torque about the box centre (N m).
     pub torque: f64,
     /// Dissipated power: integral of mu p |v(r)| dA (W); equals -(force.v + torque w).
@@ -140,13 +140,13 @@ pub struct Wrench {
 /// velocity `v` (m/s) and angular velocity `w` (rad/s).
 ///
 /// A velocity of zero gives a zero wrench (the static case is the job of [`project_velocity`]).
-pub fn friction_wrench(floor: &Floor, fp: &Footprint, pressure: f64, v: V2, w: f64) -> Wrench {
+pub fn friction_wrench(floor: &Floor, fp: &Footprint, pressure: f64, v: DVec2, w: f64) -> Wrench {
     let pieces = floor.pieces(fp);
     wrench_of_pieces(&pieces, fp, pressure, v, w)
 }
 
-fn wrench_of_pieces(pieces: &Pieces, fp: &Footprint, pressure: f64, v: V2, w: f64) -> Wrench {
-    let speed = v.len();
+fn wrench_of_pieces(pieces: &Pieces, fp: &Footprint, pressure: f64, v: DVec2, w: f64) -> Wrench {
+    let speed = v.length();
     let reach = libm::sqrt(fp.half_x * fp.half_x + fp.half_y * fp.half_y);
     if speed == 0.0 && w == 0.0 {
         return Wrench::default();
@@ -157,8 +157,8 @@ fn wrench_of_pieces(pieces: &Pieces, fp: &Footprint, pressure: f64, v: V2, w: f6
         let mut out = Wrench::default();
         for (poly, mu) in pieces.iter() {
             let k = mu * pressure;
-            out.force = out.force - dir * (k * poly.area());
-            out.torque -= k * poly.first_moment().cross(dir);
+            out.force -= dir * (k * poly.area());
+            out.torque -= k * poly.first_moment().perp_dot(dir);
             out.power += k * poly.area() * speed;
         }
         return out;
@@ -169,7 +169,7 @@ fn wrench_of_pieces(pieces: &Pieces, fp: &Footprint, pressure: f64, v: V2, w: f6
     for (poly, mu) in pieces.iter() {
         let k = mu * pressure;
         let (phi, g) = poly.phi_and_grad(c);
-        out.force = out.force - g.perp() * (s * k);
+        out.force -= g.perp() * (s * k);
         out.torque -= s * k * (phi + c.dot(g));
         out.power += w.abs() * k * phi;
     }
@@ -180,7 +180,7 @@ fn wrench_of_pieces(pieces: &Pieces, fp: &Footprint, pressure: f64, v: V2, w: f6
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Projected {
     /// Centre velocity after friction (m/s).
-    pub v: V2,
+    pub v: DVec2,
     /// Angular velocity after friction (rad/s).
     pub w: f64,
     /// Support evaluations the solver used (a measure of its effort).
@@ -201,11 +201,11 @@ pub fn project_velocity(
     fp: &Footprint,
     mass: f64,
     inertia: f64,
-    v0: V2,
+    v0: DVec2,
     w0: f64,
     dt: f64,
 ) -> Projected {
-    if v0 == V2::default() && w0 == 0.0 {
+    if v0 == DVec2::ZERO && w0 == 0.0 {
         return Projected::default();
     }
     let pressure = mass * GRAVITY / fp.area();
@@ -216,7 +216,7 @@ pub fn project_velocity(
     // Support point of K in the direction z (an impulse, in scaled coordinates).
     let mut support = |z: [f64; 3]| {
         iterations += 1;
-        let wr = wrench_of_pieces(&pieces, fp, pressure, V2::new(z[0] / sm, z[1] / sm), z[2] / sj);
+        let wr = wrench_of_pieces(&pieces, fp, pressure, DVec2::new(z[0] / sm, z[1] / sm), z[2] / sj);
         [-wr.force.x * dt / sm, -wr.force.y * dt / sm, -wr.torque * dt / sj]
     };
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -269,7 +269,7 @@ pub fn project_velocity(
     if dot(r, r) <= STOP_TOLERANCE * scale {
         return Projected { iterations, ..Projected::default() };
     }
-    Projected { v: V2::new(r[0] / sm, r[1] / sm), w: r[2] / sj, iterations }
+    Projected { v: DVec2::new(r[0] / sm, r[1] / sm), w: r[2] / sj, iterations }
 }
 
 /// Newton's method for the projection of `z0` on K, from the residual direction `start`: finds
@@ -363,24 +363,25 @@ mod tests {
     use super::*;
 
     /// Brute-force midpoint quadrature of the friction wrench over the footprint.
-    fn quadrature(floor: &Floor, fp: &Footprint, p: f64, v: V2, w: f64, n: usize) -> Wrench {
+    fn quadrature(floor: &Floor, fp: &Footprint, p: f64, v: DVec2, w: f64, n: usize) -> Wrench {
         let (s, c) = (libm::sin(fp.angle), libm::cos(fp.angle));
         let (hx, hy) = (2.0 * fp.half_x / n as f64, 2.0 * fp.half_y / n as f64);
         let da = hx * hy;
         let mut out = Wrench::default();
         for i in 0..n {
             for j in 0..n {
-                let local = V2::new(-fp.half_x + (i as f64 + 0.5) * hx, -fp.half_y + (j as f64 + 0.5) * hy);
-                let r = local.rotated(c, s);
+                let local =
+                    DVec2::new(-fp.half_x + (i as f64 + 0.5) * hx, -fp.half_y + (j as f64 + 0.5) * hy);
+                let r = local.rotate(DVec2::new(c, s));
                 let vr = v + r.perp() * w;
-                let sp = vr.len();
+                let sp = vr.length();
                 if sp == 0.0 {
                     continue;
                 }
                 let mu = floor.mu_at(fp.centre + r);
                 let f = vr * (-mu * p * da / sp);
-                out.force = out.force + f;
-                out.torque += r.cross(f);
+                out.force += f;
+                out.torque += r.perp_dot(f);
                 out.power += mu * p * da * sp;
             }
         }
@@ -395,11 +396,11 @@ mod tests {
     fn closed_form_wrench_matches_quadrature_for_combined_motion_and_straddling() {
         let floor = Floor::two_band();
         let cases = [
-            (V2::new(0.0, -0.05), 0.3, V2::new(0.4, 0.1), 0.0),
-            (V2::new(0.1, 0.02), 0.7, V2::new(0.2, -0.3), 1.1),
-            (V2::new(-0.3, 0.3), -1.2, V2::new(0.0, 0.0), -0.8),
-            (V2::new(0.0, 0.1), 0.0, V2::new(0.05, 0.01), 3.0),
-            (V2::new(0.5, -0.4), 2.0, V2::new(-0.5, 0.2), 0.2),
+            (DVec2::new(0.0, -0.05), 0.3, DVec2::new(0.4, 0.1), 0.0),
+            (DVec2::new(0.1, 0.02), 0.7, DVec2::new(0.2, -0.3), 1.1),
+            (DVec2::new(-0.3, 0.3), -1.2, DVec2::new(0.0, 0.0), -0.8),
+            (DVec2::new(0.0, 0.1), 0.0, DVec2::new(0.05, 0.01), 3.0),
+            (DVec2::new(0.5, -0.4), 2.0, DVec2::new(-0.5, 0.2), 0.2),
         ];
         for (centre, angle, v, w) in cases {
             let fp = Footprint { centre, angle, half_x: 0.25, half_y: 0.45 };
@@ -412,7 +413,7 @@ mod tests {
             assert!(close(exact.torque, quad.torque, 2e-3, 2e-3 * scale * 0.5), "{exact:?} vs {quad:?}");
             assert!(close(exact.power, quad.power, 2e-3, 1e-6), "{exact:?} vs {quad:?}");
             // The paper's E(t) bounds it pointwise: |v + w x r| <= |v| + |w| |r|.
-            let bound = |mu: f64| mu * p * (fp.area() * v.len() + w.abs() * lever_integral(0.5, 0.9));
+            let bound = |mu: f64| mu * p * (fp.area() * v.length() + w.abs() * lever_integral(0.5, 0.9));
             assert!(exact.power <= bound(0.8) * (1.0 + 1e-12));
             // Dissipation identity: power = -(F.v + tau w).
             let p2 = -(exact.force.dot(v) + exact.torque * w);
@@ -423,14 +424,14 @@ mod tests {
     #[test]
     fn pure_translation_and_pure_spin_have_the_textbook_wrench() {
         let floor = Floor::uniform(0.5);
-        let fp = Footprint { centre: V2::new(0.3, 0.2), angle: 0.4, half_x: 0.2265, half_y: 0.2265 };
+        let fp = Footprint { centre: DVec2::new(0.3, 0.2), angle: 0.4, half_x: 0.2265, half_y: 0.2265 };
         let m = 10.0;
         let p = m * GRAVITY / fp.area();
-        let t = friction_wrench(&floor, &fp, p, V2::new(0.3, -0.4), 0.0);
-        assert!(close(t.force.len(), 0.5 * m * GRAVITY, 1e-12, 0.0));
+        let t = friction_wrench(&floor, &fp, p, DVec2::new(0.3, -0.4), 0.0);
+        assert!(close(t.force.length(), 0.5 * m * GRAVITY, 1e-12, 0.0));
         assert!(t.torque.abs() < 1e-9);
-        let s = friction_wrench(&floor, &fp, p, V2::default(), 2.0);
-        assert!(s.force.len() < 1e-9, "{s:?}");
+        let s = friction_wrench(&floor, &fp, p, DVec2::ZERO, 2.0);
+        assert!(s.force.length() < 1e-9, "{s:?}");
         let lever = lever_integral(0.453, 0.453);
         assert!(close(-s.torque, 0.5 * p * lever, 1e-9, 0.0), "{} vs {}", -s.torque, 0.5 * p * lever);
     }
@@ -438,7 +439,7 @@ mod tests {
     #[test]
     fn clipping_splits_area_between_bands() {
         let floor = Floor::two_band();
-        let fp = Footprint { centre: V2::new(0.0, 0.1), angle: 0.0, half_x: 0.2, half_y: 0.2 };
+        let fp = Footprint { centre: DVec2::new(0.0, 0.1), angle: 0.0, half_x: 0.2, half_y: 0.2 };
         let pieces = floor.pieces(&fp);
         let areas: Vec<(f64, f64)> = pieces.iter().map(|(p, mu)| (p.area(), mu)).collect();
         assert_eq!(areas.len(), 2);
@@ -450,16 +451,16 @@ mod tests {
     #[test]
     fn static_impulse_within_the_limit_stops_the_box_exactly() {
         let floor = Floor::uniform(0.5);
-        let fp = Footprint { centre: V2::default(), angle: 0.3, half_x: 0.2265, half_y: 0.4835 };
+        let fp = Footprint { centre: DVec2::ZERO, angle: 0.3, half_x: 0.2265, half_y: 0.4835 };
         let (m, dt) = (50.0, 0.01);
         let j = m * (0.453f64.powi(2) + 0.967f64.powi(2)) / 12.0;
         // A velocity change from a force of 0.9 mu m g, off the centre line (a wrench): rest.
         let dv = 0.9 * 0.5 * GRAVITY * dt;
-        let out = project_velocity(&floor, &fp, m, j, V2::new(dv * 0.6, dv * 0.8), 0.0, dt);
-        assert_eq!((out.v, out.w), (V2::default(), 0.0), "{out:?}");
+        let out = project_velocity(&floor, &fp, m, j, DVec2::new(dv * 0.6, dv * 0.8), 0.0, dt);
+        assert_eq!((out.v, out.w), (DVec2::ZERO, 0.0), "{out:?}");
         // And above the limit it moves, losing exactly mu g dt of speed.
         let v0 = 1.0;
-        let out = project_velocity(&floor, &fp, m, j, V2::new(v0, 0.0), 0.0, dt);
+        let out = project_velocity(&floor, &fp, m, j, DVec2::new(v0, 0.0), 0.0, dt);
         assert!(close(out.v.x, v0 - 0.5 * GRAVITY * dt, 1e-9, 0.0), "{out:?}");
         assert!(out.v.y.abs() < 1e-12 && out.w.abs() < 1e-12);
     }
@@ -474,14 +475,14 @@ mod tests {
         };
         for _ in 0..2000 {
             let fp = Footprint {
-                centre: V2::new(rnd(), rnd() * 0.5),
+                centre: DVec2::new(rnd(), rnd() * 0.5),
                 angle: rnd() * 3.0,
                 half_x: 0.1 + 0.4 * rnd().abs(),
                 half_y: 0.1 + 0.4 * rnd().abs(),
             };
             let (m, dt) = (10.0, 0.01);
             let j = m * (4.0 * fp.half_x * fp.half_x + 4.0 * fp.half_y * fp.half_y) / 12.0;
-            let v0 = V2::new(rnd(), rnd()) * 0.3;
+            let v0 = DVec2::new(rnd(), rnd()) * 0.3;
             let w0 = rnd() * 2.0;
             let out = project_velocity(&floor, &fp, m, j, v0, w0, dt);
             let ke0 = 0.5 * m * v0.dot(v0) + 0.5 * j * w0 * w0;

@@ -8,7 +8,7 @@ use rapier2d::prelude::{Pose as Isometry, Vector};
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::V2;
+use crate::math::DVec2;
 
 /// A pose on the floor.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -25,8 +25,8 @@ pub struct Pose {
 
 impl Pose {
     /// The position.
-    pub fn pos(&self) -> V2 {
-        V2::new(self.x, self.y)
+    pub fn pos(&self) -> DVec2 {
+        DVec2::new(self.x, self.y)
     }
 }
 
@@ -46,7 +46,7 @@ pub struct Rect {
 
 impl Rect {
     /// Is the point strictly inside?
-    pub fn contains(&self, p: V2) -> bool {
+    pub fn contains(&self, p: DVec2) -> bool {
         p.x > self.x_min && p.x < self.x_max && p.y > self.y_min && p.y < self.y_max
     }
 }
@@ -65,7 +65,7 @@ pub fn lever_integral(x: f64, y: f64) -> f64 {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Footprint {
     /// Centre in world coordinates (m).
-    pub centre: V2,
+    pub centre: DVec2,
     /// Orientation (rad).
     pub angle: f64,
     /// Half-extent along the box's own x axis (m).
@@ -76,14 +76,14 @@ pub struct Footprint {
 
 impl Footprint {
     /// The four corners relative to the centre, counter-clockwise.
-    pub fn corners_rel(&self) -> [V2; 4] {
+    pub fn corners_rel(&self) -> [DVec2; 4] {
         let (s, c) = (libm::sin(self.angle), libm::cos(self.angle));
         let (a, b) = (self.half_x, self.half_y);
         [
-            V2::new(-a, -b).rotated(c, s),
-            V2::new(a, -b).rotated(c, s),
-            V2::new(a, b).rotated(c, s),
-            V2::new(-a, b).rotated(c, s),
+            DVec2::new(-a, -b).rotate(DVec2::new(c, s)),
+            DVec2::new(a, -b).rotate(DVec2::new(c, s)),
+            DVec2::new(a, b).rotate(DVec2::new(c, s)),
+            DVec2::new(-a, b).rotate(DVec2::new(c, s)),
         ]
     }
 
@@ -99,13 +99,13 @@ const MAX_VERTS: usize = 6;
 /// A small convex polygon (counter-clockwise), stored inline: no allocation.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Polygon {
-    v: [V2; MAX_VERTS],
+    v: [DVec2; MAX_VERTS],
     n: usize,
 }
 
 impl Polygon {
     /// A polygon from its counter-clockwise vertices (at most 6; extra ones are ignored).
-    pub fn from_slice(pts: &[V2]) -> Self {
+    pub fn from_slice(pts: &[DVec2]) -> Self {
         let mut p = Polygon::default();
         for &q in pts.iter().take(MAX_VERTS) {
             p.v[p.n] = q;
@@ -115,13 +115,13 @@ impl Polygon {
     }
 
     /// The vertices.
-    pub fn vertices(&self) -> &[V2] {
+    pub fn vertices(&self) -> &[DVec2] {
         &self.v[..self.n]
     }
 
     /// Keeps the part with y < line (`below`) or y >= line (Sutherland-Hodgman, one plane).
     pub fn clip_y(&self, line: f64, below: bool) -> Polygon {
-        let inside = |p: V2| if below { p.y < line } else { p.y >= line };
+        let inside = |p: DVec2| if below { p.y < line } else { p.y >= line };
         let mut out = Polygon::default();
         for i in 0..self.n {
             let a = self.v[i];
@@ -133,7 +133,7 @@ impl Polygon {
             }
             if ia != ib && out.n < MAX_VERTS {
                 let t = (line - a.y) / (b.y - a.y);
-                out.v[out.n] = V2::new(a.x + t * (b.x - a.x), line);
+                out.v[out.n] = DVec2::new(a.x + t * (b.x - a.x), line);
                 out.n += 1;
             }
         }
@@ -144,18 +144,18 @@ impl Polygon {
     pub fn area(&self) -> f64 {
         let mut s = 0.0;
         for i in 0..self.n {
-            s += self.v[i].cross(self.v[(i + 1) % self.n]);
+            s += self.v[i].perp_dot(self.v[(i + 1) % self.n]);
         }
         0.5 * s
     }
 
     /// First moment: integral of r dA (area times centroid).
-    pub fn first_moment(&self) -> V2 {
-        let mut m = V2::default();
+    pub fn first_moment(&self) -> DVec2 {
+        let mut m = DVec2::ZERO;
         for i in 0..self.n {
             let (a, b) = (self.v[i], self.v[(i + 1) % self.n]);
-            let w = a.cross(b);
-            m = m + (a + b) * (w / 6.0);
+            let w = a.perp_dot(b);
+            m += (a + b) * (w / 6.0);
         }
         m
     }
@@ -166,19 +166,19 @@ impl Polygon {
     /// normal n, signed distance h = (p - c).n and abscissa t = (p - c).d, the triangle gives
     /// `h/6 [t |p| + h^2 asinh(t/|h|)]` to Phi and `h/2 [h n asinh(t/|h|) + d |p|]` to G,
     /// evaluated between the edge's end points.
-    pub fn phi_and_grad(&self, c: V2) -> (f64, V2) {
+    pub fn phi_and_grad(&self, c: DVec2) -> (f64, DVec2) {
         let mut phi = 0.0;
-        let mut grad = V2::default();
+        let mut grad = DVec2::ZERO;
         for i in 0..self.n {
             let p = self.v[i] - c;
             let q = self.v[(i + 1) % self.n] - c;
             let e = q - p;
-            let len = e.len();
+            let len = e.length();
             if len == 0.0 {
                 continue;
             }
             let d = e * (1.0 / len);
-            let n = V2::new(d.y, -d.x);
+            let n = DVec2::new(d.y, -d.x);
             let h = p.dot(n);
             let ah = h.abs();
             // A triangle of (relative) height below 1e-12 contributes nothing measurable.
@@ -186,10 +186,10 @@ impl Polygon {
                 continue;
             }
             let (t1, t2) = (p.dot(d), q.dot(d));
-            let (lp, lq) = (p.len(), q.len());
+            let (lp, lq) = (p.length(), q.length());
             let dasinh = asinh_difference(t1, lp, t2, lq, ah);
             phi += h / 6.0 * (t2 * lq - t1 * lp + h * h * dasinh);
-            grad = grad + (n * (h * dasinh) + d * (lq - lp)) * (h / 2.0);
+            grad += (n * (h * dasinh) + d * (lq - lp)) * (h / 2.0);
         }
         (phi, grad)
     }
@@ -214,7 +214,7 @@ pub enum Shape2 {
     /// A disc.
     Disc {
         /// Centre.
-        centre: V2,
+        centre: DVec2,
         /// Radius.
         radius: f64,
     },
@@ -288,9 +288,9 @@ mod tests {
             let i = lever_integral(x, y);
             assert!((i - quad(x, y, 2000)).abs() / i < 1e-5, "{x} {y}");
             assert!((i - half_width_form(x, y)).abs() / i < 1e-12);
-            let fp = Footprint { centre: V2::default(), angle: 0.7, half_x: x / 2.0, half_y: y / 2.0 };
-            let (phi, g) = Polygon::from_slice(&fp.corners_rel()).phi_and_grad(V2::default());
-            assert!((i - phi).abs() / i < 1e-12 && g.len() < 1e-12);
+            let fp = Footprint { centre: DVec2::ZERO, angle: 0.7, half_x: x / 2.0, half_y: y / 2.0 };
+            let (phi, g) = Polygon::from_slice(&fp.corners_rel()).phi_and_grad(DVec2::ZERO);
+            assert!((i - phi).abs() / i < 1e-12 && g.length() < 1e-12);
         }
     }
 }

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::math::check_range;
-use crate::math::V2;
+use crate::math::DVec2;
 
 /// The robot's four discrete actions (the paper's).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -146,7 +146,7 @@ impl RobotSpec {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DriveOutput {
     /// New centre velocity (m/s).
-    pub v: V2,
+    pub v: DVec2,
     /// New turn rate (rad/s).
     pub w: f64,
     /// The wheels' mechanical work in this substep, |F_l v_l| dt + |F_r v_r| dt (J).
@@ -155,8 +155,8 @@ pub struct DriveOutput {
 
 /// One substep of the wheel controller: from the body's heading, velocity and turn rate, the
 /// velocity after the (limited) wheel forces act for `dt`, with the sideways velocity removed.
-pub fn drive(spec: &RobotSpec, heading: f64, v: V2, w: f64, command: (f64, f64), dt: f64) -> DriveOutput {
-    let fwd = V2::new(libm::cos(heading), libm::sin(heading));
+pub fn drive(spec: &RobotSpec, heading: f64, v: DVec2, w: f64, command: (f64, f64), dt: f64) -> DriveOutput {
+    let fwd = DVec2::new(libm::cos(heading), libm::sin(heading));
     let vf = v.dot(fwd);
     let (m, j) = (spec.mass, spec.inertia());
     let half = 0.5 * spec.track;
@@ -212,14 +212,14 @@ mod tests {
     fn drive_respects_the_torque_limit_and_kills_side_slip() {
         let spec = RobotSpec::default();
         let dt = 0.01;
-        let out = drive(&spec, 0.0, V2::new(0.0, 0.3), 0.0, spec.command(Action::Forward), dt);
+        let out = drive(&spec, 0.0, DVec2::new(0.0, 0.3), 0.0, spec.command(Action::Forward), dt);
         // From rest: both wheels at the torque limit, 2 x 144.4 N on 113 kg.
         let a = 2.0 * 8.85 / 0.0613 / 113.0;
         assert!((out.v.x - a * dt).abs() < 1e-12, "{out:?}");
         assert_eq!(out.v.y, 0.0);
         // Reaching the command exactly once close enough.
         let (v, _) = spec.command(Action::Forward);
-        let out = drive(&spec, 0.0, V2::new(v - 0.001, 0.0), 0.0, (v, 0.0), dt);
+        let out = drive(&spec, 0.0, DVec2::new(v - 0.001, 0.0), 0.0, (v, 0.0), dt);
         assert!((out.v.x - v).abs() < 1e-12);
         let expected = 113.0 * 0.001 / dt * v * dt;
         assert!((out.work - expected).abs() < 1e-9, "{} vs {expected}", out.work);

@@ -15,7 +15,7 @@
 use rapier2d::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::math::V2;
+use crate::math::DVec2;
 use crate::sim::friction::{self, Floor};
 use crate::sim::geometry::{Footprint, Pose as Place, Rect};
 use crate::sim::robot::{self, RobotSpec};
@@ -150,11 +150,13 @@ pub struct World {
     dt: f64,
 }
 
-fn vec2(v: Vector) -> V2 {
-    V2::new(v.x as f64, v.y as f64)
+/// rapier's f32 vector in the physics maths' f64 (exact).
+fn vec2(v: Vector) -> DVec2 {
+    v.as_dvec2()
 }
-fn vecf(v: V2) -> Vector {
-    Vector::new(v.x as f32, v.y as f32)
+/// The other way, rounded to f32.
+fn vecf(v: DVec2) -> Vector {
+    v.as_vec2()
 }
 
 fn add_walls(world: &mut PhysicsWorld, scene: &Scene) {
@@ -258,19 +260,19 @@ impl World {
     }
 
     /// Robot pose `(centre, heading)`.
-    pub fn robot_pose(&self) -> (V2, f64) {
+    pub fn robot_pose(&self) -> (DVec2, f64) {
         let b = &self.world.bodies[self.robot];
         (vec2(b.translation()), b.rotation().angle() as f64)
     }
 
     /// Robot velocity `(centre velocity, turn rate)`.
-    pub fn robot_velocity(&self) -> (V2, f64) {
+    pub fn robot_velocity(&self) -> (DVec2, f64) {
         let b = &self.world.bodies[self.robot];
         (vec2(b.linvel()), b.angvel() as f64)
     }
 
     /// Pose of box `i` `(centre, angle)`.
-    pub fn box_pose(&self, i: usize) -> (V2, f64) {
+    pub fn box_pose(&self, i: usize) -> (DVec2, f64) {
         let b = &self.world.bodies[self.boxes[i].handle];
         (vec2(b.translation()), b.rotation().angle() as f64)
     }
@@ -289,7 +291,7 @@ impl World {
     }
 
     /// Velocity of box `i` `(centre velocity, angular velocity)`.
-    pub fn box_velocity(&self, i: usize) -> (V2, f64) {
+    pub fn box_velocity(&self, i: usize) -> (DVec2, f64) {
         let b = &self.world.bodies[self.boxes[i].handle];
         (vec2(b.linvel()), b.angvel() as f64)
     }
@@ -307,21 +309,21 @@ impl World {
     }
 
     /// Sets the velocity of box `i` (tests and demos).
-    pub fn set_box_velocity(&mut self, i: usize, v: V2, w: f64) {
+    pub fn set_box_velocity(&mut self, i: usize, v: DVec2, w: f64) {
         let b = &mut self.world.bodies[self.boxes[i].handle];
         b.set_linvel(vecf(v), true);
         b.set_angvel(w as f32, true);
     }
 
     /// Applies a constant external force (N) at the centre of box `i` until changed.
-    pub fn set_box_force(&mut self, i: usize, f: V2) {
+    pub fn set_box_force(&mut self, i: usize, f: DVec2) {
         let b = &mut self.world.bodies[self.boxes[i].handle];
         b.reset_forces(true);
         b.add_force(vecf(f), true);
     }
 
     /// Places the robot (tests): pose and zero velocity.
-    pub fn place_robot(&mut self, p: V2, heading: f64) {
+    pub fn place_robot(&mut self, p: DVec2, heading: f64) {
         let b = &mut self.world.bodies[self.robot];
         b.set_position(Pose::new(vecf(p), heading as f32), true);
         b.set_linvel(Vector::ZERO, true);
@@ -329,7 +331,7 @@ impl World {
     }
 
     /// Places box `i` (tests and demos): pose and zero velocity.
-    pub fn place_box(&mut self, i: usize, p: V2, angle: f64) {
+    pub fn place_box(&mut self, i: usize, p: DVec2, angle: f64) {
         let b = &mut self.world.bodies[self.boxes[i].handle];
         b.set_position(Pose::new(vecf(p), angle as f32), true);
         b.set_linvel(Vector::ZERO, true);
@@ -368,9 +370,9 @@ impl World {
             Some(b) => *self.world.bodies[b.handle].rotation(),
             None => Rotation::identity(),
         });
-        let before_pos: [V2; MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
+        let before_pos: [DVec2; MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
             Some(b) => vec2(self.world.bodies[b.handle].translation()),
-            None => V2::default(),
+            None => DVec2::ZERO,
         });
         self.world.step();
         for (i, bx) in self.boxes.iter().enumerate() {
@@ -397,7 +399,7 @@ impl World {
             // box's path; D is homogeneous of degree 1, so D(displacement) is that work.
             let turned = (*body.rotation() * before[i].inverse()).angle() as f64;
             let moved = vec2(body.translation()) - before_pos[i];
-            let work = if moved == V2::default() && turned == 0.0 {
+            let work = if moved == DVec2::ZERO && turned == 0.0 {
                 0.0
             } else {
                 let mid = Footprint {

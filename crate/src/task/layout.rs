@@ -3,7 +3,7 @@
 //! fit the room and overlap nothing, and the observation order of the boxes.
 
 use crate::error::Error;
-use crate::math::V2;
+use crate::math::DVec2;
 use crate::sim::geometry::{overlaps, Pose, Shape2};
 use crate::task::config::{BoxSpec, Layout, TaskConfig};
 
@@ -29,7 +29,7 @@ impl TaskConfig {
         let o = self.robot_start;
         let (s, c) = (libm::sin(heading), libm::cos(heading));
         let turn = |p: Pose| {
-            let r = (p.pos() - o.pos()).rotated(c, s) + o.pos();
+            let r = (p.pos() - o.pos()).rotate(DVec2::new(c, s)) + o.pos();
             Pose { x: r.x, y: r.y, angle: p.angle + heading }
         };
         (turn(o), starts.into_iter().map(turn).collect())
@@ -83,7 +83,7 @@ impl TaskConfig {
     pub fn check_starts(&self, robot: &Pose, boxes: &[Pose], margin: f64) -> Result<(), Error> {
         let room = &self.room;
         let rr = self.robot.radius + margin;
-        let inside = |p: V2, m: f64| {
+        let inside = |p: DVec2, m: f64| {
             p.x - m > room.x_min && p.x + m < room.x_max && p.y - m > room.y_min && p.y + m < room.y_max
         };
         if !inside(robot.pos(), rr) {
