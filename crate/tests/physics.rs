@@ -43,11 +43,11 @@ fn sliding_box_decelerates_at_mu_g_and_its_work_is_mu_m_g_distance() {
         }
         let (v, om) = w.box_velocity(0);
         assert_eq!((v, om), (DVec2::ZERO, 0.0), "the box comes to rest exactly");
-        // Backward Euler travels v0 dt / 2 less than the continuous v0^2 / (2 mu g); allow one
-        // substep of travel.
+        // A free slide is integrated exactly (constant deceleration, and the stop within the
+        // substep it happens in): it stops at v0^2 / (2 mu g) to f32 rounding.
         let d = (w.box_pose(0).0 - start).length();
         let stop = v0 * v0 / (2.0 * mu * GRAVITY);
-        assert!((d - stop).abs() < v0 * w.dt(), "stopping distance {d} vs {stop}");
+        assert!((d - stop).abs() < 1e-5 * stop, "stopping distance {d} vs {stop}");
         let expect = mu * 10.0 * GRAVITY * d;
         assert!(rel(work, expect) < 1e-4, "work {work} vs mu m g d {expect}");
     }

@@ -8,8 +8,8 @@ use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
 /// The native golden digests (`tests/env.rs`).
-const GOLDEN_FRICTION: &str = "a40428ae88f729dc";
-const GOLDEN_MASS: &str = "44fe7c1cf1fbef6f";
+const GOLDEN_FRICTION: &str = "f2665cf197d585b1";
+const GOLDEN_MASS: &str = "19a96dd3aa1690bd";
 
 fn options(json: &str) -> JsValue {
     js_sys::JSON::parse(json).unwrap()

@@ -151,17 +151,13 @@ fn wrench_of_pieces(pieces: &Pieces, fp: &Footprint, pressure: f64, v: DVec2, w:
     if speed == 0.0 && w == 0.0 {
         return Wrench::default();
     }
-    // Far instantaneous centre (|c| > 1e6 half-diagonals): translation to 1e-6 relative.
-    if w == 0.0 || speed > 1e6 * reach * w.abs() {
-        let dir = v * (1.0 / speed);
-        let mut out = Wrench::default();
-        for (poly, mu) in pieces.iter() {
-            let k = mu * pressure;
-            out.force -= dir * (k * poly.area());
-            out.torque -= k * poly.first_moment().perp_dot(dir);
-            out.power += k * poly.area() * speed;
-        }
-        return out;
+    // The instantaneous centre of rotation c = perp(v)/w lies |c| = speed/|w| from the centre.
+    // Near the footprint the closed forms of Phi and G are exact; far from it the torque
+    // Phi + c.G cancels catastrophically (error about eps (|c|/R)^3), so beyond FAR_CENTRE
+    // half-diagonals the wrench comes from its series in eps = R/|c|, three terms deep
+    // (truncation error about (R/|c|)^3 of mu m g R: below 1e-6 there).
+    if speed >= FAR_CENTRE * reach * w.abs() {
+        return far_wrench(pieces, pressure, v, w, speed);
     }
     let c = v.perp() * (1.0 / w);
     let s = if w > 0.0 { 1.0 } else { -1.0 };
@@ -172,6 +168,33 @@ fn wrench_of_pieces(pieces: &Pieces, fp: &Footprint, pressure: f64, v: DVec2, w:
         out.force -= g.perp() * (s * k);
         out.torque -= s * k * (phi + c.dot(g));
         out.power += w.abs() * k * phi;
+    }
+    out
+}
+
+/// The wrench for a far centre of rotation (pure translation when `w` is 0), by the series of
+/// the integrands in eps = |w|/speed = 1/|c|. With e the unit vector from the centre of rotation to
+/// the box centre and u = e.r, n = perp(e).r over the footprint:
+/// `|r - c| = |c| (1 + u eps + n^2 eps^2/2 - u n^2 eps^3/2 + ...)`,
+/// `r.(r - c)/|r - c| = u + n^2 eps - 3/2 u n^2 eps^2 + ...` and
+/// `(r - c)/|r - c| = e (1 - n^2 eps^2/2) + perp(e) (n eps - u n eps^2) + ...`.
+fn far_wrench(pieces: &Pieces, pressure: f64, v: DVec2, w: f64, speed: f64) -> Wrench {
+    let s = if w < 0.0 { -1.0 } else { 1.0 };
+    let dir = v * (1.0 / speed);
+    // c = perp(v)/w, so e = -c/|c| = -s perp(dir), and perp(e) = s dir.
+    let e = -dir.perp() * s;
+    let eps = w.abs() / speed;
+    let mut out = Wrench::default();
+    for (poly, mu) in pieces.iter() {
+        let k = mu * pressure;
+        let m = poly.frame_moments(e);
+        let g_e = m.area - 0.5 * eps * eps * m.nn;
+        let g_n = eps * m.n - eps * eps * m.un;
+        // F = -s k perp(G), with G = g_e e + g_n perp(e) and perp(perp(e)) = -e.
+        out.force -= (e.perp() * g_e - e * g_n) * (s * k);
+        out.torque -= s * k * (m.u + eps * m.nn - 1.5 * eps * eps * m.unn);
+        out.power +=
+            k * speed * (m.area + eps * m.u + 0.5 * eps * eps * m.nn - 0.5 * eps * eps * eps * m.unn);
     }
     out
 }
@@ -344,6 +367,9 @@ fn in_octahedron(hull: [[f64; 3]; 3], z: [f64; 3]) -> bool {
     l[0].abs() + l[1].abs() + l[2].abs() <= 1.0
 }
 
+/// Beyond this many half-diagonals a centre of rotation is far: the wrench comes from its series
+/// ([`far_wrench`]) rather than the closed forms.
+const FAR_CENTRE: f64 = 100.0;
 /// Gravity (m/s^2), openvrooms' value.
 pub const GRAVITY: f64 = 9.8;
 /// Frank-Wolfe iterations of [`project_velocity`] before it switches to Newton's method.
@@ -386,6 +412,174 @@ mod tests {
             }
         }
         out
+    }
+
+    /// Gauss-Legendre nodes and weights on [-1, 1], 8 points.
+    const GL8: [(f64, f64); 8] = [
+        (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+        (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+        (-0.525_532_409_916_329, 0.313_706_645_877_887_3),
+        (-0.183_434_642_495_649_8, 0.362_683_783_378_362),
+        (0.183_434_642_495_649_8, 0.362_683_783_378_362),
+        (0.525_532_409_916_329, 0.313_706_645_877_887_3),
+        (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+        (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+    ];
+
+    /// Composite Gauss-Legendre nodes over [a, b], the sub-intervals graded geometrically towards
+    /// the ends in `towards` (where the integrand is singular), uniform otherwise.
+    fn nodes(a: f64, b: f64, towards: &[f64]) -> Vec<(f64, f64)> {
+        let mut cuts = vec![a, b];
+        for k in 1..16 {
+            cuts.push(a + (b - a) * k as f64 / 16.0);
+        }
+        for &t in towards {
+            if (t - a).abs() < 1e-12 * (b - a).abs().max(1.0)
+                || (t - b).abs() < 1e-12 * (b - a).abs().max(1.0)
+            {
+                let (from, sign) = if (t - a).abs() < (t - b).abs() { (a, 1.0) } else { (b, -1.0) };
+                let mut len = (b - a).abs() / 16.0;
+                for _ in 0..20 {
+                    len *= 0.3;
+                    cuts.push(from + sign * len);
+                }
+            }
+        }
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        let mut out = vec![];
+        for w in cuts.windows(2) {
+            let (lo, hi) = (w[0], w[1]);
+            for (x, wt) in GL8 {
+                out.push((0.5 * (lo + hi) + 0.5 * (hi - lo) * x, 0.5 * (hi - lo) * wt));
+            }
+        }
+        out
+    }
+
+    /// An independent quadrature of the friction wrench: in world axes (the band boundary is a
+    /// line y = split), the footprint cut into horizontal pieces at its corners, at the band line
+    /// and at the centre of rotation, each integrated by composite Gauss-Legendre in y and, along
+    /// each line, in x (cut again at the centre of rotation), graded towards that centre.
+    fn precise_quadrature(floor: &Floor, fp: &Footprint, p: f64, v: DVec2, w: f64) -> Wrench {
+        let corners = fp.corners_rel();
+        let c = if w != 0.0 { Some(v.perp() * (1.0 / w)) } else { None };
+        let (ylo, yhi) =
+            corners.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| (a.min(q.y), b.max(q.y)));
+        let mut ybreaks: Vec<f64> = corners.iter().map(|q| q.y).collect();
+        ybreaks.push(floor.split_y - fp.centre.y);
+        if let Some(c) = c {
+            ybreaks.push(c.y);
+        }
+        ybreaks.retain(|y| *y >= ylo && *y <= yhi);
+        ybreaks.sort_by(f64::total_cmp);
+        ybreaks.dedup();
+        let cy: Vec<f64> = c.iter().map(|c| c.y).collect();
+        let mut out = Wrench::default();
+        for seg in ybreaks.windows(2) {
+            for (y, wy) in nodes(seg[0], seg[1], &cy) {
+                // The footprint's chord at height y.
+                let (mut xl, mut xr) = (f64::INFINITY, f64::NEG_INFINITY);
+                for i in 0..4 {
+                    let (a, b) = (corners[i], corners[(i + 1) % 4]);
+                    if (a.y - y) * (b.y - y) <= 0.0 && a.y != b.y {
+                        let x = a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x);
+                        xl = xl.min(x);
+                        xr = xr.max(x);
+                    }
+                }
+                if xl >= xr {
+                    continue;
+                }
+                let mu = floor.mu_at(DVec2::new(0.0, fp.centre.y + y));
+                let mut xb = vec![xl, xr];
+                let mut cx = vec![];
+                if let Some(c) = c {
+                    if c.x > xl && c.x < xr {
+                        xb.push(c.x);
+                    }
+                    cx.push(c.x);
+                }
+                xb.sort_by(f64::total_cmp);
+                for xs in xb.windows(2) {
+                    for (x, wx) in nodes(xs[0], xs[1], &cx) {
+                        let r = DVec2::new(x, y);
+                        let vr = v + r.perp() * w;
+                        let sp = vr.length();
+                        if sp == 0.0 {
+                            continue;
+                        }
+                        let da = wx * wy;
+                        let f = vr * (-mu * p * da / sp);
+                        out.force += f;
+                        out.torque += r.perp_dot(f);
+                        out.power += mu * p * da * sp;
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn wrench_is_accurate_for_every_distance_of_the_centre_of_rotation() {
+        // Centres of rotation from 1e-2 to 1e8 half-diagonals, in several directions, for a box on
+        // one band and one straddling the boundary: force within 1e-4 of mu m g, torque within
+        // 1e-4 of mu m g R, power within 1e-4 of mu m g |v| (relative to the quadrature's scale).
+        let floor = Floor::two_band();
+        let boxes = [
+            Footprint { centre: DVec2::new(0.3, -0.9), angle: 0.37, half_x: 0.2265, half_y: 0.4835 },
+            Footprint { centre: DVec2::new(-0.2, 0.07), angle: -0.6, half_x: 0.2265, half_y: 0.2265 },
+        ];
+        let mut worst = (0.0f64, 0.0f64, 0.0f64);
+        for fp in boxes {
+            let mass = 10.0;
+            let p = mass * GRAVITY / fp.area();
+            let reach = (fp.half_x * fp.half_x + fp.half_y * fp.half_y).sqrt();
+            for rho in
+                [1e-2, 0.1, 0.5, 0.9, 1.3, 3.0, 20.0, 99.0, 101.0, 300.0, 1e3, 1e4, 1e5, 3e5, 1e6, 1e7, 1e8]
+            {
+                for (k, angle) in [0.3f64, 1.9, 4.0].into_iter().enumerate() {
+                    let w = if k == 1 { -1.7 } else { 0.8 };
+                    // c = perp(v)/w at distance rho R in direction `angle`: v = -w perp(c).
+                    let c = DVec2::new(angle.cos(), angle.sin()) * (rho * reach);
+                    let v = -c.perp() * w;
+                    let exact = friction_wrench(&floor, &fp, p, v, w);
+                    let quad = precise_quadrature(&floor, &fp, p, v, w);
+                    let scale = 0.8 * mass * GRAVITY;
+                    let ef = (exact.force - quad.force).length() / scale;
+                    let et = (exact.torque - quad.torque).abs() / (scale * reach);
+                    let speed = v.length() + w.abs() * reach;
+                    let ep = (exact.power - quad.power).abs() / (scale * speed);
+                    worst = (worst.0.max(ef), worst.1.max(et), worst.2.max(ep));
+                    assert!(
+                        ef < 1e-4 && et < 1e-4 && ep < 1e-4,
+                        "rho {rho}, direction {angle}: force {ef:e}, torque {et:e}, power {ep:e}\n{exact:?}\n{quad:?}"
+                    );
+                }
+            }
+        }
+        eprintln!("worst relative errors: force {:e}, torque {:e}, power {:e}", worst.0, worst.1, worst.2);
+    }
+
+    #[test]
+    fn a_nearly_pure_slide_keeps_its_spin_small() {
+        // A box sliding at 0.5 m/s with a tiny spin: friction can only slow the spin (over one
+        // action it must shrink and never change sign). The far-centre torque used to cancel
+        // catastrophically here and amplify the spin 2.5x to 109x with the sign reversed.
+        let floor = Floor::uniform(0.5);
+        let fp = Footprint { centre: DVec2::ZERO, angle: 0.2, half_x: 0.2265, half_y: 0.4835 };
+        let (m, dt) = (50.0, 0.01);
+        let j = m * (0.453f64.powi(2) + 0.967f64.powi(2)) / 12.0;
+        for w0 in [5e-6, 1e-5, 2e-5, 5e-5, -3e-5] {
+            let (mut v, mut w) = (DVec2::new(0.5, 0.0), w0);
+            for _ in 0..10 {
+                let out = project_velocity(&floor, &fp, m, j, v, w, dt);
+                assert!(out.w.abs() <= w.abs() * (1.0 + 1e-9), "spin {w0}: {w} -> {}", out.w);
+                assert!(out.w == 0.0 || out.w.signum() == w0.signum(), "spin {w0} reversed: {}", out.w);
+                (v, w) = (out.v, out.w);
+            }
+        }
     }
 
     fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {

@@ -160,6 +160,29 @@ impl Polygon {
         m
     }
 
+    /// The moments the far-field friction series needs, in the frame of the unit vector `e`: with
+    /// `u = e.r` and `n = perp(e).r`, the integrals of 1, u, n, n^2, u n and u n^2 over the
+    /// polygon (each edge's triangle with the origin, in closed form).
+    pub fn frame_moments(&self, e: DVec2) -> FrameMoments {
+        let mut m = FrameMoments::default();
+        let f = e.perp();
+        for i in 0..self.n {
+            let (a, b) = (self.v[i], self.v[(i + 1) % self.n]);
+            let (u1, n1, u2, n2) = (e.dot(a), f.dot(a), e.dot(b), f.dot(b));
+            let c = u1 * n2 - u2 * n1;
+            m.area += c / 2.0;
+            m.u += c * (u1 + u2) / 6.0;
+            m.n += c * (n1 + n2) / 6.0;
+            m.nn += c * (n1 * n1 + n1 * n2 + n2 * n2) / 12.0;
+            m.un += c * (2.0 * u1 * n1 + u1 * n2 + u2 * n1 + 2.0 * u2 * n2) / 24.0;
+            m.unn += c
+                * (u2 * (3.0 * n2 * n2 + 2.0 * n1 * n2 + n1 * n1)
+                    + u1 * (n2 * n2 + 2.0 * n1 * n2 + 3.0 * n1 * n1))
+                / 60.0;
+        }
+        m
+    }
+
     /// `(Phi(c), G(c))`: the integrals of |r - c| and of (r - c)/|r - c| over the polygon.
     ///
     /// Each edge spans a signed triangle with c. With the edge's unit direction d, outward
@@ -193,6 +216,23 @@ impl Polygon {
         }
         (phi, grad)
     }
+}
+
+/// Moments of a polygon in the frame of a unit vector e (see [`Polygon::frame_moments`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameMoments {
+    /// Area.
+    pub area: f64,
+    /// Integral of u = e.r.
+    pub u: f64,
+    /// Integral of n = perp(e).r.
+    pub n: f64,
+    /// Integral of n^2.
+    pub nn: f64,
+    /// Integral of u n.
+    pub un: f64,
+    /// Integral of u n^2.
+    pub unn: f64,
 }
 
 /// `asinh(t2 / h) - asinh(t1 / h)` for h > 0, given `l = sqrt(h^2 + t^2)` of each end, with one

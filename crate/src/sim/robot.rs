@@ -142,15 +142,17 @@ impl RobotSpec {
     }
 }
 
-/// The state of the body that the drive reads, and what it commands.
+/// What the drive commands for a substep.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DriveOutput {
-    /// New centre velocity (m/s).
+    /// Centre velocity after the wheel forces act (before contacts) (m/s).
     pub v: DVec2,
-    /// New turn rate (rad/s).
+    /// Turn rate after the wheel forces act (rad/s).
     pub w: f64,
-    /// The wheels' mechanical work in this substep, |F_l v_l| dt + |F_r v_r| dt (J).
-    pub work: f64,
+    /// Force of the left wheel on the ground, along the heading (N).
+    pub force_left: f64,
+    /// Force of the right wheel (N).
+    pub force_right: f64,
 }
 
 /// One substep of the wheel controller: from the body's heading, velocity and turn rate, the
@@ -187,8 +189,20 @@ pub fn drive(spec: &RobotSpec, heading: f64, v: DVec2, w: f64, command: (f64, f6
     fr *= scale;
     let vf_new = vf + (fl + fr) * dt / m;
     let w_new = w + (fr - fl) * half * dt / j;
-    let work = (fl * (vf_new - w_new * half)).abs() * dt + (fr * (vf_new + w_new * half)).abs() * dt;
-    DriveOutput { v: fwd * vf_new, w: w_new, work }
+    DriveOutput { v: fwd * vf_new, w: w_new, force_left: fl, force_right: fr }
+}
+
+/// The wheels' mechanical work over a substep (J): each wheel's force times its mean ground speed,
+/// `|F| |s0 + s1|/2 dt`, with the ground speeds `s = v_f -+ w track/2` at the start of the substep
+/// (`before`: forward speed and turn rate) and at its end, after the contacts (`after`). The force
+/// is constant over the substep and the speed changes linearly, so this is the exact work while
+/// the speed keeps its sign; a stalled wheel (no motion) does no work, and braking counts as work
+/// done (no regeneration).
+pub fn wheel_work(spec: &RobotSpec, d: &DriveOutput, before: (f64, f64), after: (f64, f64), dt: f64) -> f64 {
+    let half = 0.5 * spec.track;
+    let left = 0.5 * ((before.0 - before.1 * half) + (after.0 - after.1 * half));
+    let right = 0.5 * ((before.0 + before.1 * half) + (after.0 + after.1 * half));
+    (d.force_left * left).abs() * dt + (d.force_right * right).abs() * dt
 }
 
 #[cfg(test)]
@@ -202,7 +216,8 @@ mod tests {
         assert!((v - 0.5 * 17.4 * 0.0613).abs() < 1e-12 && w == 0.0);
         assert!((v - 0.533).abs() < 1e-3);
         let (v, w) = spec.command(Action::TurnLeft);
-        assert!(v == 0.0 && (w - 1.4235).abs() < 1e-3, "{w}");
+        // v / track = 0.5 x 17.4 x 0.0613 / 0.37476 = 1.42307 rad/s in place.
+        assert!(v == 0.0 && (w - 1.42307).abs() < 1e-5, "{w}");
         assert_eq!(spec.command(Action::TurnRight).1, -w);
         assert_eq!(spec.command(Action::Stop), (0.0, 0.0));
         assert!(Action::from_index(4).is_err() && Action::from_index(-1).is_err());
@@ -217,11 +232,16 @@ mod tests {
         let a = 2.0 * 8.85 / 0.0613 / 113.0;
         assert!((out.v.x - a * dt).abs() < 1e-12, "{out:?}");
         assert_eq!(out.v.y, 0.0);
-        // Reaching the command exactly once close enough.
+        // Reaching the command exactly once close enough: the work is F times the mean speed.
         let (v, _) = spec.command(Action::Forward);
         let out = drive(&spec, 0.0, DVec2::new(v - 0.001, 0.0), 0.0, (v, 0.0), dt);
         assert!((out.v.x - v).abs() < 1e-12);
-        let expected = 113.0 * 0.001 / dt * v * dt;
-        assert!((out.work - expected).abs() < 1e-9, "{} vs {expected}", out.work);
+        let work = wheel_work(&spec, &out, (v - 0.001, 0.0), (v, 0.0), dt);
+        let expected = 113.0 * 0.001 / dt * (v - 0.0005) * dt;
+        assert!((work - expected).abs() < 1e-9, "{work} vs {expected}");
+        // A wheel pressing at its torque limit against something that does not give does no work.
+        let stalled = drive(&spec, 0.0, DVec2::ZERO, 0.0, (v, 0.0), dt);
+        assert!((stalled.force_left - 8.85 / 0.0613).abs() < 1e-9);
+        assert_eq!(wheel_work(&spec, &stalled, (0.0, 0.0), (0.0, 0.0), dt), 0.0);
     }
 }

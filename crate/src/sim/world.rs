@@ -3,14 +3,34 @@
 //! module (and the overlap test in [`crate::sim::geometry`]), so that an upgrade of rapier stays
 //! local.
 //!
-//! One substep:
-//! 1. the drive sets the robot's velocity from its command, within its motor limits;
-//! 2. rapier steps (contacts: robot-box, box-box, box-wall, robot-wall; gravity is zero);
-//! 3. for every box, floor friction is applied implicitly to the velocity rapier produced
-//!    ([`crate::sim::friction::project_velocity`]), and the pose rapier integrated is moved by
-//!    `(u_new - u_rapier) dt`, so that the box moves with its post-friction velocity, as a
-//!    solver with the friction inside it would have moved it. A box whose contact impulse is
-//!    within its static-friction limit therefore keeps its pose exactly (no creep, no jitter).
+//! Box-floor friction acts inside rapier's solve, so that the contacts feel it: a box the robot
+//! cannot move does not move, and a box it can move resists with exactly its kinetic friction. Each
+//! box's friction is in one of two states in a substep (an active-set method for Coulomb's law):
+//! * **held** (at rest): the box is made [`HELD_MASS_FACTOR`] times heavier in the solve, so that
+//!   every contact sees it as immovable, and the impulse it received is read off the tiny velocity
+//!   it gained. If that impulse lies within the box's set of static friction impulses, the box stays
+//!   exactly where it was; otherwise it breaks away;
+//! * **sliding** in a direction: the kinetic friction wrench of that motion
+//!   ([`friction::friction_wrench`]) acts as a force in the solve. If the velocity the solve ends
+//!   with still moves in that direction (within [`DIRECTION_TOLERANCE`]) the substep stands; if it
+//!   turned a little (up to [`TURN_LIMIT`]), the friction of the new direction is applied
+//!   implicitly on top of the solve's contact impulses; if it turned more, the substep is solved
+//!   with the friction of the new direction; if it reversed, the box stopped and is held.
+//!
+//! A box whose state does not agree with the outcome switches state and the substep is solved
+//! again from the same start (at most [`MAX_SOLVES`] solves; under random actions 1.02 solves per
+//! substep in the friction task and 1.07 in the mass task). A box that breaks away when held and
+//! stops when sliding is at the edge of static friction: its friction is then applied implicitly
+//! on top of the sliding solve's contact impulses. A sliding box that touches nothing is not
+//! coupled to anything, so its substep is solved exactly instead: the implicit friction step
+//! ([`friction::project_velocity`]) from the velocity it started with, and the
+//! constant-deceleration kinematics of that step for its pose (it stops where a sliding box stops,
+//! v^2 / (2 mu g), to rounding).
+//!
+//! One substep: (1) the drive sets the robot's velocity from its command, within its motor limits;
+//! (2) rapier solves the contacts (robot-box, box-box, box-wall, robot-wall; gravity is zero) with
+//! every box's friction as above, until every box agrees; (3) the energies and contact flags of the
+//! accepted solve are recorded.
 
 use rapier2d::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -103,6 +123,16 @@ const SOLVER_ITERATIONS: usize = 4;
 /// Coulomb friction of the contacts between bodies (robot-box, box-box, box-wall).
 const CONTACT_FRICTION: f32 = 0.5;
 
+/// How a box's floor friction enters rapier's solve in a substep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Grip {
+    /// At rest, held by static friction: heavy in the solve.
+    Held,
+    /// Sliding in the mass-scaled direction `[v_x sqrt(m), v_y sqrt(m), w sqrt(j)]` (unit): the
+    /// kinetic friction of that motion acts as a force in the solve.
+    Sliding([f64; 3]),
+}
+
 struct BoxBody {
     handle: RigidBodyHandle,
     collider: ColliderHandle,
@@ -110,7 +140,87 @@ struct BoxBody {
     inertia: f64,
     half_x: f64,
     half_y: f64,
+    grip: Grip,
+    /// Is rapier's body currently the heavy one of [`Grip::Held`]?
+    heavy: bool,
+    /// A constant external force (tests and demos), N.
+    user_force: DVec2,
+    /// The friction force and torque acting in the current solve (sliding), N and N m.
+    applied: (DVec2, f64),
 }
+
+impl BoxBody {
+    /// Mass-scaled coordinates of a velocity.
+    fn scaled(&self, v: DVec2, w: f64) -> [f64; 3] {
+        let (sm, sj) = (libm::sqrt(self.mass), libm::sqrt(self.inertia));
+        [v.x * sm, v.y * sm, w * sj]
+    }
+
+    /// The velocity of mass-scaled coordinates.
+    fn unscaled(&self, z: [f64; 3]) -> (DVec2, f64) {
+        let (sm, sj) = (libm::sqrt(self.mass), libm::sqrt(self.inertia));
+        (DVec2::new(z[0] / sm, z[1] / sm), z[2] / sj)
+    }
+
+    /// The grip of a box moving with velocity `(v, w)`: held at rest, else sliding that way.
+    fn grip_of(&self, v: DVec2, w: f64) -> Grip {
+        let z = self.scaled(v, w);
+        let n = norm3(z);
+        if n == 0.0 {
+            Grip::Held
+        } else {
+            Grip::Sliding([z[0] / n, z[1] / n, z[2] / n])
+        }
+    }
+
+    fn kinetic_energy(&self, v: DVec2, w: f64) -> f64 {
+        0.5 * self.mass * v.dot(v) + 0.5 * self.inertia * w * w
+    }
+}
+
+fn norm3(z: [f64; 3]) -> f64 {
+    libm::sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2])
+}
+
+/// A body's pose and velocity at the start of a substep, to solve it again from there.
+#[derive(Clone, Copy)]
+struct Saved {
+    pose: Pose,
+    linvel: Vector,
+    angvel: f32,
+}
+
+/// How the solve of a substep went for a box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Outcome {
+    /// Held at rest.
+    Held,
+    /// Sliding and touching nothing: solved exactly after the solve.
+    Free,
+    /// Sliding in contact: the solve stands.
+    Contact,
+    /// Sliding in contact at the edge of static friction: its friction applied implicitly on top
+    /// of the solve's contact impulses.
+    Split,
+}
+
+/// Held boxes are this many times heavier in rapier's solve: contacts see them as immovable to
+/// 1e-6 of the robot's mass, and the impulse they received is their mass times the velocity they
+/// gained (exact to f32 rounding; a held box is put back where it was).
+pub const HELD_MASS_FACTOR: f64 = 1e6;
+/// A sliding box whose velocity ends within this angle (rad, in mass-scaled coordinates) of the
+/// direction whose friction acted keeps the solve; beyond it, that substep is solved again with
+/// the friction of the new direction.
+pub const DIRECTION_TOLERANCE: f64 = 0.02;
+/// A sliding box in contact whose velocity turned by more than [`DIRECTION_TOLERANCE`] but less
+/// than this (rad) keeps the solve, its friction corrected implicitly on top of the solve's
+/// contacts; beyond it, the substep is solved again with the friction of the new direction.
+pub const TURN_LIMIT: f64 = 0.3;
+/// Most solves of one substep.
+pub const MAX_SOLVES: u32 = 6;
+/// A sliding box in contact whose velocity ends below this fraction of its substep's friction
+/// velocity change has come to rest against what it touches.
+const PINNED: f64 = 1e-3;
 
 /// Per-box results of one action step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -136,6 +246,9 @@ pub struct StepPhysics {
     pub robot_hit: bool,
     /// Largest number of friction solver iterations in a substep (diagnostic).
     pub max_friction_iterations: u32,
+    /// rapier solves over the step's substeps (diagnostic: one per substep unless a box changed
+    /// between held and sliding).
+    pub solves: u32,
 }
 
 /// The simulated world of one task.
@@ -234,6 +347,10 @@ impl World {
                 inertia,
                 half_x: 0.5 * b.size_x,
                 half_y: 0.5 * b.size_y,
+                grip: Grip::Held,
+                heavy: false,
+                user_force: DVec2::ZERO,
+                applied: (DVec2::ZERO, 0.0),
             });
         }
         let n = boxes.len();
@@ -310,16 +427,16 @@ impl World {
 
     /// Sets the velocity of box `i` (tests and demos).
     pub fn set_box_velocity(&mut self, i: usize, v: DVec2, w: f64) {
-        let b = &mut self.world.bodies[self.boxes[i].handle];
+        let bx = &mut self.boxes[i];
+        bx.grip = bx.grip_of(v, w);
+        let b = &mut self.world.bodies[bx.handle];
         b.set_linvel(vecf(v), true);
         b.set_angvel(w as f32, true);
     }
 
     /// Applies a constant external force (N) at the centre of box `i` until changed.
     pub fn set_box_force(&mut self, i: usize, f: DVec2) {
-        let b = &mut self.world.bodies[self.boxes[i].handle];
-        b.reset_forces(true);
-        b.add_force(vecf(f), true);
+        self.boxes[i].user_force = f;
     }
 
     /// Places the robot (tests): pose and zero velocity.
@@ -332,6 +449,7 @@ impl World {
 
     /// Places box `i` (tests and demos): pose and zero velocity.
     pub fn place_box(&mut self, i: usize, p: DVec2, angle: f64) {
+        self.boxes[i].grip = Grip::Held;
         let b = &mut self.world.bodies[self.boxes[i].handle];
         b.set_position(Pose::new(vecf(p), angle as f32), true);
         b.set_linvel(Vector::ZERO, true);
@@ -357,70 +475,282 @@ impl World {
 
     fn substep(&mut self, command: (f64, f64), out: &mut StepPhysics) {
         let dt = self.dt;
-        {
+        // (1) The drive.
+        let (fwd, before, d) = {
             let rb = &mut self.world.bodies[self.robot];
             let heading = rb.rotation().angle() as f64;
-            let d =
-                robot::drive(&self.robot_spec, heading, vec2(rb.linvel()), rb.angvel() as f64, command, dt);
+            let fwd = DVec2::new(libm::cos(heading), libm::sin(heading));
+            let (v, w) = (vec2(rb.linvel()), rb.angvel() as f64);
+            let d = robot::drive(&self.robot_spec, heading, v, w, command, dt);
             rb.set_linvel(vecf(d.v), true);
             rb.set_angvel(d.w as f32, true);
-            out.robot_work += d.work;
-        }
-        let before: [Rotation; MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
-            Some(b) => *self.world.bodies[b.handle].rotation(),
-            None => Rotation::identity(),
-        });
-        let before_pos: [DVec2; MAX_BOXES] = core::array::from_fn(|i| match self.boxes.get(i) {
-            Some(b) => vec2(self.world.bodies[b.handle].translation()),
-            None => DVec2::ZERO,
-        });
-        self.world.step();
-        for (i, bx) in self.boxes.iter().enumerate() {
-            let body = &mut self.world.bodies[bx.handle];
-            let (v0, w0) = (vec2(body.linvel()), body.angvel() as f64);
-            let fp = Footprint {
-                centre: vec2(body.translation()),
-                angle: body.rotation().angle() as f64,
-                half_x: bx.half_x,
-                half_y: bx.half_y,
-            };
-            let p = friction::project_velocity(&self.floor, &fp, bx.mass, bx.inertia, v0, w0, dt);
-            out.max_friction_iterations = out.max_friction_iterations.max(p.iterations);
-            if p.v != v0 || p.w != w0 {
-                let pos = *body.position();
-                let shift = vecf((p.v - v0) * dt);
-                let turn = Rotation::new(((p.w - w0) * dt) as f32);
-                body.set_position(Pose::from_parts(pos.translation + shift, turn * pos.rotation), true);
-                body.set_linvel(vecf(p.v), true);
-                body.set_angvel(p.w as f32, true);
+            (fwd, (v.dot(fwd), w), d)
+        };
+        // (2) Solve until every box's friction agrees with its outcome.
+        let save = |b: &RigidBody| Saved { pose: *b.position(), linvel: b.linvel(), angvel: b.angvel() };
+        let robot_saved = save(&self.world.bodies[self.robot]);
+        let saved: [Option<Saved>; MAX_BOXES] =
+            core::array::from_fn(|i| self.boxes.get(i).map(|b| save(&self.world.bodies[b.handle])));
+        let mut outcomes = [Outcome::Held; MAX_BOXES];
+        let mut tried_held = [false; MAX_BOXES];
+        let warmstart = self.world.integration_parameters.warmstart_coefficient;
+        for solve in 0..MAX_SOLVES {
+            if solve > 0 {
+                restore(&mut self.world.bodies[self.robot], &robot_saved);
+                for (b, s) in self.boxes.iter().zip(&saved) {
+                    restore(&mut self.world.bodies[b.handle], s.as_ref().expect("one per box"));
+                }
+                // A solve again starts cold: the contact impulses rapier kept for warm-starting
+                // belong to the solve that failed (made for a held box, a million times heavier).
+                self.world.integration_parameters.warmstart_coefficient = 0.0;
             }
-            // The work of the substep is the friction power along the displacement the box
-            // actually made (rapier's contact stabilisation included), so that the work follows the
-            // box's path; D is homogeneous of degree 1, so D(displacement) is that work.
-            let turned = (*body.rotation() * before[i].inverse()).angle() as f64;
-            let moved = vec2(body.translation()) - before_pos[i];
-            let work = if moved == DVec2::ZERO && turned == 0.0 {
-                0.0
-            } else {
-                let mid = Footprint {
-                    centre: before_pos[i] + moved * 0.5,
-                    angle: before[i].angle() as f64 + 0.5 * turned,
-                    ..fp
-                };
-                friction::friction_wrench(
-                    &self.floor,
-                    &mid,
-                    bx.mass * friction::GRAVITY / mid.area(),
-                    moved,
-                    turned,
-                )
-                .power
-            };
+            for i in 0..self.boxes.len() {
+                self.apply_grip(i);
+            }
+            self.world.step();
+            out.solves += 1;
+            let last = solve + 1 == MAX_SOLVES;
+            let mut agreed = true;
+            for i in 0..self.boxes.len() {
+                let (outcome, want, p) = self.check(i, dt);
+                out.max_friction_iterations = out.max_friction_iterations.max(p);
+                let grip = self.boxes[i].grip;
+                tried_held[i] |= grip == Grip::Held;
+                outcomes[i] = outcome;
+                if want == grip {
+                    continue;
+                }
+                match grip {
+                    // Held, it broke away; sliding, it stops: the box is at the edge of static
+                    // friction (the contact that moves it is about as strong as its friction).
+                    // Its friction then acts on this solve's contact impulses, implicitly.
+                    Grip::Sliding(_) if tried_held[i] || last => outcomes[i] = Outcome::Split,
+                    // No solve left: it stays held for this substep and breaks away in the next.
+                    Grip::Held if last => {}
+                    _ => {
+                        self.boxes[i].grip = want;
+                        agreed = false;
+                    }
+                }
+            }
+            if agreed {
+                break;
+            }
+        }
+        self.world.integration_parameters.warmstart_coefficient = warmstart;
+        // (3) Settle each box's outcome; record work and rotation.
+        for (i, s) in saved.iter().enumerate().take(self.boxes.len()) {
+            let s = s.as_ref().expect("one per box");
+            let (work, p) = self.settle(i, outcomes[i], s, dt);
+            out.max_friction_iterations = out.max_friction_iterations.max(p);
+            let turned =
+                (*self.world.bodies[self.boxes[i].handle].rotation() * s.pose.rotation.inverse()).angle();
             let st = &mut self.box_steps[i];
             st.exact_work += work;
-            st.rotation += turned;
+            st.rotation += turned as f64;
         }
-        // Contacts of this substep.
+        let rb = &self.world.bodies[self.robot];
+        let after = (vec2(rb.linvel()).dot(fwd), rb.angvel() as f64);
+        out.robot_work += robot::wheel_work(&self.robot_spec, &d, before, after, dt);
+        self.record_contacts(out);
+    }
+
+    /// Sets box `i` up for a solve in its grip: heavy and at rest when held; its real mass and the
+    /// kinetic friction of its direction as a force when sliding.
+    fn apply_grip(&mut self, i: usize) {
+        let bx = &mut self.boxes[i];
+        let b = &mut self.world.bodies[bx.handle];
+        let heavy = bx.grip == Grip::Held;
+        if heavy != bx.heavy {
+            let k = if heavy { HELD_MASS_FACTOR - 1.0 } else { 0.0 };
+            let extra = MassProperties::new(Vector::ZERO, (bx.mass * k) as f32, (bx.inertia * k) as f32);
+            b.set_additional_mass_properties(extra, true);
+            bx.heavy = heavy;
+        }
+        b.reset_forces(true);
+        b.reset_torques(true);
+        if bx.user_force != DVec2::ZERO {
+            b.add_force(vecf(bx.user_force), true);
+        }
+        match bx.grip {
+            Grip::Held => {
+                b.set_linvel(Vector::ZERO, true);
+                b.set_angvel(0.0, true);
+                bx.applied = (DVec2::ZERO, 0.0);
+            }
+            Grip::Sliding(z) => {
+                let fp = footprint_of(b, bx);
+                let (v, w) = bx.unscaled(z);
+                let wr = friction::friction_wrench(
+                    &self.floor,
+                    &fp,
+                    bx.mass * friction::GRAVITY / fp.area(),
+                    v,
+                    w,
+                );
+                b.add_force(vecf(wr.force), true);
+                b.add_torque(wr.torque as f32, true);
+                bx.applied = (wr.force, wr.torque);
+            }
+        }
+    }
+
+    /// Does the solve agree with box `i`'s grip? Returns the outcome, the grip the box should
+    /// have, and the friction solver's effort.
+    fn check(&self, i: usize, dt: f64) -> (Outcome, Grip, u32) {
+        let bx = &self.boxes[i];
+        let b = &self.world.bodies[bx.handle];
+        let (v, w) = (vec2(b.linvel()), b.angvel() as f64);
+        match bx.grip {
+            Grip::Held => {
+                if v == DVec2::ZERO && w == 0.0 {
+                    return (Outcome::Held, Grip::Held, 0);
+                }
+                // The impulse the heavy box received, as the velocity it gives the real box.
+                let k = HELD_MASS_FACTOR;
+                let fp = footprint_of(b, bx);
+                let p = friction::project_velocity(&self.floor, &fp, bx.mass, bx.inertia, v * k, w * k, dt);
+                let grip = if p.v == DVec2::ZERO && p.w == 0.0 { Grip::Held } else { bx.grip_of(p.v, p.w) };
+                (Outcome::Held, grip, p.iterations)
+            }
+            Grip::Sliding(d) => {
+                if !self.in_contact(bx.collider) {
+                    return (Outcome::Free, bx.grip, 0);
+                }
+                let z = bx.scaled(v, w);
+                let n = norm3(z);
+                // The size of the friction's velocity change over the substep, mass-scaled.
+                let (f, t) = bx.applied;
+                let kick = norm3(bx.scaled(f * (dt / bx.mass), t * dt / bx.inertia));
+                if n <= PINNED * kick {
+                    return (Outcome::Contact, bx.grip, 0);
+                }
+                let cos = (z[0] * d[0] + z[1] * d[1] + z[2] * d[2]) / n;
+                if cos <= 0.0 {
+                    (Outcome::Contact, Grip::Held, 0)
+                } else if cos >= libm::cos(DIRECTION_TOLERANCE) {
+                    (Outcome::Contact, bx.grip, 0)
+                } else if cos >= libm::cos(TURN_LIMIT) {
+                    // It turned a little: the friction of the new direction, applied implicitly on
+                    // top of this solve's contact impulses.
+                    (Outcome::Split, bx.grip, 0)
+                } else {
+                    (Outcome::Contact, Grip::Sliding([z[0] / n, z[1] / n, z[2] / n]), 0)
+                }
+            }
+        }
+    }
+
+    /// Settles box `i` after the accepted solve; returns the friction work of its substep (J) and
+    /// the friction solver's effort.
+    fn settle(&mut self, i: usize, outcome: Outcome, s: &Saved, dt: f64) -> (f64, u32) {
+        let floor = self.floor;
+        let bx = &mut self.boxes[i];
+        let b = &mut self.world.bodies[bx.handle];
+        match outcome {
+            Outcome::Held => {
+                // Static friction held it: exactly where it was, at rest.
+                b.set_position(s.pose, true);
+                b.set_linvel(Vector::ZERO, true);
+                b.set_angvel(0.0, true);
+                (0.0, 0)
+            }
+            Outcome::Free => {
+                // Nothing touches it: the implicit friction step from its start velocity (and any
+                // external force), and the kinematics of a constant friction force over the part
+                // of the substep in which it slid.
+                let (v0, w0) = (vec2(s.linvel), s.angvel as f64);
+                let (vc, wc) = (v0 + bx.user_force * (dt / bx.mass), w0);
+                let fp = footprint_at(&s.pose, bx);
+                let p = friction::project_velocity(&floor, &fp, bx.mass, bx.inertia, vc, wc, dt);
+                let (dv, dw) = (p.v - vc, p.w - wc);
+                let slid = if p.v == DVec2::ZERO && p.w == 0.0 {
+                    // Stopped within the substep: after the fraction of it that the full kinetic
+                    // friction of its motion takes to remove its velocity.
+                    let pressure = bx.mass * friction::GRAVITY / fp.area();
+                    let wr = friction::friction_wrench(&floor, &fp, pressure, vc, wc);
+                    let full = norm3(bx.scaled(wr.force * (dt / bx.mass), wr.torque * dt / bx.inertia));
+                    let used = norm3(bx.scaled(dv, dw));
+                    if full > 0.0 {
+                        (used / full).min(1.0) * dt
+                    } else {
+                        0.0
+                    }
+                } else {
+                    dt
+                };
+                let shift = p.v * dt - dv * (0.5 * slid);
+                let turn = p.w * dt - dw * 0.5 * slid;
+                let pose = Pose::from_parts(
+                    s.pose.translation + vecf(shift),
+                    Rotation::new(turn as f32) * s.pose.rotation,
+                );
+                b.set_position(pose, true);
+                b.set_linvel(vecf(p.v), true);
+                b.set_angvel(p.w as f32, true);
+                bx.grip = bx.grip_of(p.v, p.w);
+                ((bx.kinetic_energy(vc, wc) - bx.kinetic_energy(p.v, p.w)).max(0.0), p.iterations)
+            }
+            Outcome::Split => {
+                // The velocity the contacts gave it (the solve's, less the friction that acted in
+                // it), then the implicit friction step on that.
+                let (v, w) = (vec2(b.linvel()), b.angvel() as f64);
+                let (f, t) = bx.applied;
+                let (vc, wc) = (v - f * (dt / bx.mass), w - t * dt / bx.inertia);
+                let fp = footprint_of(b, bx);
+                let p = friction::project_velocity(&floor, &fp, bx.mass, bx.inertia, vc, wc, dt);
+                if p.v == DVec2::ZERO && p.w == 0.0 && s.linvel == Vector::ZERO && s.angvel == 0.0 {
+                    // Held after all: where it was, at rest.
+                    b.set_position(s.pose, true);
+                    b.set_linvel(Vector::ZERO, true);
+                    b.set_angvel(0.0, true);
+                    bx.grip = Grip::Held;
+                    return (0.0, p.iterations);
+                }
+                let pose = Pose::from_parts(
+                    b.translation() + vecf((p.v - v) * dt),
+                    Rotation::new(((p.w - w) * dt) as f32) * *b.rotation(),
+                );
+                b.set_position(pose, true);
+                b.set_linvel(vecf(p.v), true);
+                b.set_angvel(p.w as f32, true);
+                bx.grip = bx.grip_of(p.v, p.w);
+                bx.applied = (DVec2::ZERO, 0.0);
+                undo_overshoot(bx, b, s, dt);
+                (path_work(&floor, bx, b, s), p.iterations)
+            }
+            Outcome::Contact => {
+                let (v, w) = (vec2(b.linvel()), b.angvel() as f64);
+                let z = bx.scaled(v, w);
+                let (f, t) = bx.applied;
+                let kick = norm3(bx.scaled(f * (dt / bx.mass), t * dt / bx.inertia));
+                if norm3(z) <= PINNED * kick {
+                    // At rest against what it touches, its friction pointing the way it was going.
+                    b.set_linvel(Vector::ZERO, true);
+                    b.set_angvel(0.0, true);
+                } else {
+                    // The next substep's friction direction: this one's end velocity, extrapolated
+                    // by its change over the substep.
+                    let (v0, w0) = (vec2(s.linvel), s.angvel as f64);
+                    let next = bx.grip_of(v * 2.0 - v0, 2.0 * w - w0);
+                    bx.grip = match next {
+                        Grip::Sliding(nd) if nd[0] * z[0] + nd[1] * z[1] + nd[2] * z[2] > 0.0 => next,
+                        _ => bx.grip_of(v, w),
+                    };
+                }
+                undo_overshoot(bx, b, s, dt);
+                (path_work(&floor, bx, b, s), 0)
+            }
+        }
+    }
+
+    /// Did the collider exchange an impulse with anything in the last solve?
+    fn in_contact(&self, collider: ColliderHandle) -> bool {
+        self.world.narrow_phase.contact_pairs_with(collider).any(|p| p.total_impulse_magnitude() > 0.0)
+    }
+
+    /// The contact flags of the accepted solve.
+    fn record_contacts(&mut self, out: &mut StepPhysics) {
         let np = &self.world.narrow_phase;
         for pair in np.contact_pairs_with(self.robot_collider) {
             if !touching(pair) {
@@ -449,6 +779,80 @@ impl World {
     fn other_role(&self, pair: &ContactPair, me: ColliderHandle) -> u128 {
         let other = if pair.collider1 == me { pair.collider2 } else { pair.collider1 };
         self.world.colliders.get(other).map_or(0, |c| c.user_data)
+    }
+}
+
+/// Kinetic friction can stop a box but not carry it backwards. rapier integrates a pose under the
+/// friction force before it resolves the contacts that close during the substep, so a box that
+/// started the substep at rest or nearly (slower than its friction's velocity change over the
+/// substep) can come out displaced against the way it was going by as much as its friction alone
+/// would have moved it after stopping. That backward part (at most the friction's displacement
+/// beyond the stop, mu g dt^2 for a box at rest) is removed; any further backward motion came from
+/// a contact and stays. In mass-scaled coordinates; the way it was going is its start velocity, or
+/// the direction of its friction for a box that started at rest.
+fn undo_overshoot(bx: &BoxBody, b: &mut RigidBody, s: &Saved, dt: f64) {
+    let Grip::Sliding(d) = bx.grip else { return };
+    let z0 = bx.scaled(vec2(s.linvel), s.angvel as f64);
+    let n0 = norm3(z0);
+    let (f, t) = bx.applied;
+    let kick = norm3(bx.scaled(f * (dt / bx.mass), t * dt / bx.inertia));
+    let bound = (kick - n0).max(0.0) * dt;
+    if bound == 0.0 {
+        return;
+    }
+    let dir = if n0 > 0.0 { [z0[0] / n0, z0[1] / n0, z0[2] / n0] } else { d };
+    let moved = vec2(b.translation()) - vec2(s.pose.translation);
+    let turned = (*b.rotation() * s.pose.rotation.inverse()).angle() as f64;
+    let dz = bx.scaled(moved, turned);
+    let along = dz[0] * dir[0] + dz[1] * dir[1] + dz[2] * dir[2];
+    if along >= 0.0 {
+        return;
+    }
+    let undo = (-along).min(bound);
+    let (dx, dth) = bx.unscaled([dir[0] * undo, dir[1] * undo, dir[2] * undo]);
+    let pose = Pose::from_parts(b.translation() + vecf(dx), Rotation::new(dth as f32) * *b.rotation());
+    b.set_position(pose, true);
+}
+
+/// The friction work of a box's substep in contact: the friction power along the displacement it
+/// made (rapier's contact stabilisation included). D is homogeneous of degree 1, so D of the
+/// displacement is the work; at the mid-pose of the substep.
+fn path_work(floor: &Floor, bx: &BoxBody, b: &RigidBody, s: &Saved) -> f64 {
+    let moved = vec2(b.translation()) - vec2(s.pose.translation);
+    let turned = (*b.rotation() * s.pose.rotation.inverse()).angle() as f64;
+    if moved == DVec2::ZERO && turned == 0.0 {
+        return 0.0;
+    }
+    let start = footprint_at(&s.pose, bx);
+    let mid = Footprint { centre: start.centre + moved * 0.5, angle: start.angle + 0.5 * turned, ..start };
+    let pressure = bx.mass * friction::GRAVITY / mid.area();
+    friction::friction_wrench(floor, &mid, pressure, moved, turned).power
+}
+
+/// Puts a body back at the start of the substep.
+fn restore(b: &mut RigidBody, s: &Saved) {
+    b.set_position(s.pose, true);
+    b.set_linvel(s.linvel, true);
+    b.set_angvel(s.angvel, true);
+}
+
+/// The footprint of a box body where it is now.
+fn footprint_of(b: &RigidBody, bx: &BoxBody) -> Footprint {
+    Footprint {
+        centre: vec2(b.translation()),
+        angle: b.rotation().angle() as f64,
+        half_x: bx.half_x,
+        half_y: bx.half_y,
+    }
+}
+
+/// The footprint of a box at a saved pose.
+fn footprint_at(pose: &Pose, bx: &BoxBody) -> Footprint {
+    Footprint {
+        centre: vec2(pose.translation),
+        angle: pose.rotation.angle() as f64,
+        half_x: bx.half_x,
+        half_y: bx.half_y,
     }
 }
 
