@@ -9,7 +9,8 @@ use crate::error::Error;
 use crate::io::policy_file::PolicyFile;
 use crate::rl::policy::{Policy, PolicyScratch};
 use crate::task::config::{Goal, Layout, TaskConfig};
-use crate::task::cost::CostVariant;
+use crate::task::cost::{CostVariant, EnergyKind};
+use crate::task::edits::Edits;
 
 /// How to evaluate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -24,11 +25,23 @@ pub struct EvalOptions {
     pub start_noise: f64,
     /// Keep the robot's and boxes' paths (default: false).
     pub trajectories: bool,
+    /// The energy budget to report the share of episodes within (J, and the energy it counts);
+    /// [`evaluate_file`] takes a budget policy's own when this is none (default: none).
+    pub budget: Option<(f64, EnergyKind)>,
+    /// Physics edits applied to the task before the episodes (mu, masses, drive; default none).
+    pub edits: Edits,
 }
 
 impl Default for EvalOptions {
     fn default() -> Self {
-        EvalOptions { episodes: 30, seed: 0, start_noise: 0.05, trajectories: false }
+        EvalOptions {
+            episodes: 30,
+            seed: 0,
+            start_noise: 0.05,
+            trajectories: false,
+            budget: None,
+            edits: Edits::default(),
+        }
     }
 }
 
@@ -81,6 +94,18 @@ pub struct EvalReport {
     pub heavy_rate: f64,
     /// Per configuration (mass task).
     pub configurations: Vec<ConfigurationCounts>,
+    /// Mean steps per episode.
+    pub mean_steps: f64,
+    /// Mean pushing energy over every episode, failures included (J).
+    pub mean_energy_all: f64,
+    /// The 90th percentile of the pushing energy over every episode (J).
+    pub energy_p90: f64,
+    /// The budget the report measured against (J; NaN without one).
+    pub budget: f64,
+    /// The energy the budget counts (none without a budget).
+    pub budget_energy: Option<EnergyKind>,
+    /// Fraction of episodes, failures included, that spent at most the budget (NaN without one).
+    pub within_budget: f64,
     /// Every episode.
     pub runs: Vec<EvalEpisode>,
 }
@@ -120,7 +145,7 @@ pub fn evaluate(
     if opts.episodes == 0 || opts.episodes > 100_000 {
         return Err(Error::invalid("episodes", "must be 1 to 100000"));
     }
-    let mut cfg = task.clone();
+    let mut cfg = opts.edits.apply(task.clone())?;
     cfg.start_noise = opts.start_noise;
     cfg.shaping = 0.0;
     let mut env = Env::new(cfg.clone(), variant)?;
@@ -181,8 +206,31 @@ pub fn evaluate(
             f64::NAN
         },
         configurations: if is_mass { configs } else { vec![] },
+        mean_steps: mean(runs.iter().map(|r| r.summary.steps as f64)),
+        mean_energy_all: mean(runs.iter().map(|r| r.summary.pushing_energy)),
+        energy_p90: percentile(&runs.iter().map(|r| r.summary.pushing_energy).collect::<Vec<_>>(), 0.9),
+        budget: opts.budget.map_or(f64::NAN, |b| b.0),
+        budget_energy: opts.budget.map(|b| b.1),
+        within_budget: match opts.budget {
+            Some((joules, kind)) => {
+                mean(runs.iter().map(|r| (r.summary.energy(kind) <= joules) as u8 as f64))
+            }
+            None => f64::NAN,
+        },
         runs,
     })
+}
+
+/// The `q` quantile of finite values (nearest rank; NaN if none): 0.9 gives the value that 90% of
+/// them do not exceed.
+pub fn percentile(xs: &[f64], q: f64) -> f64 {
+    let mut v: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let rank = (q * v.len() as f64).ceil() as usize;
+    v[rank.clamp(1, v.len()) - 1]
 }
 
 /// Evaluates a policy file on the task it was trained on, with the cost variant it was trained
@@ -192,5 +240,9 @@ pub fn evaluate_file(file: &PolicyFile, opts: &EvalOptions) -> Result<EvalReport
         .task_config
         .as_ref()
         .ok_or_else(|| Error::invalid("task_config", "is missing: not a pushing-task policy"))?;
-    evaluate(&file.policy, task, file.cost.unwrap_or(CostVariant::None), opts)
+    let mut opts = opts.clone();
+    if opts.budget.is_none() {
+        opts.budget = file.training.config.budget.as_ref().map(|b| (b.joules, b.energy));
+    }
+    evaluate(&file.policy, task, file.cost.unwrap_or(CostVariant::None), &opts)
 }

@@ -325,3 +325,35 @@ fn energy_closes_in_every_episode() {
     }
     eprintln!("smallest margin of wheel work over friction work plus kinetic energy: {worst:.4} J");
 }
+
+#[test]
+fn a_servo_robot_holds_its_speed_whatever_it_pushes_and_pays_for_it() {
+    // Fetch's wheels cannot move 200 kg on mu 0.5 (980 N); an ideal velocity servo pushes it at
+    // the commanded speed, and its wheels' work pays for the friction work and the motion.
+    for (mass, mu) in [(50.0, 0.5), (200.0, 0.5), (10.0, 0.8)] {
+        let (mut cfg, _) = head_on(mass, mu, false, 1e-4);
+        cfg.robot.drive = pushwork::sim::DriveModel::Servo;
+        let mut w = World::new(&cfg.scene(), &cfg.robot_start, &[cfg.boxes[0].start]);
+        let (v_cmd, _) = cfg.robot.command(Action::Forward);
+        let (mut wheels, mut friction) = (0.0, 0.0);
+        for _ in 0..20 {
+            let s = w.step(cfg.robot.command(Action::Forward), cfg.substeps);
+            wheels += s.robot_work;
+            friction += w.box_steps()[0].exact_work;
+        }
+        let (v, _) = w.box_velocity(0);
+        assert!(
+            (v.x - v_cmd).abs() < 1e-3 * v_cmd,
+            "{mass} kg on mu {mu}: box at {} m/s, command {v_cmd}",
+            v.x
+        );
+        let (m, _) = w.box_mass_properties(0);
+        let (rv, _) = w.robot_velocity();
+        let ke = 0.5 * m * v.x * v.x + 0.5 * cfg.robot.mass * rv.length_squared();
+        // Friction work plus both bodies' kinetic energy, within 2% of the wheels' work.
+        assert!(
+            (wheels - friction - ke).abs() <= 0.02 * wheels,
+            "{mass} kg: wheels {wheels} J, friction {friction} J, kinetic {ke} J"
+        );
+    }
+}

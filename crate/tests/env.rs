@@ -319,3 +319,30 @@ fn short_soak_of_both_tasks() {
     assert_eq!(soak("friction", 20_000, 1), 20_000);
     assert_eq!(soak("mass", 20_000, 2), 20_000);
 }
+
+#[test]
+fn the_robot_frame_observation_is_the_same_for_every_turn_of_the_scene() {
+    // The mass task's configurations turn the scene about the robot's start: in the robot's frame
+    // configurations 0, 2, 4, 6 (not swapped) look alike, and so do 1, 3, 5, 7.
+    let mut cfg = TaskConfig::mass();
+    cfg.observation = pushwork::task::ObservationFrame::Robot;
+    let mut env = Env::new(cfg, CostVariant::None).unwrap();
+    for parity in [0, 1] {
+        let first = env.reset_with(0, Some(parity)).unwrap().to_vec();
+        // The start is the robot's own position: (0, 0), heading 0 from the start heading.
+        assert!(first[0].abs() < 1e-6 && first[1].abs() < 1e-6 && (first[2] - 1.0).abs() < 1e-6);
+        for k in [parity + 2, parity + 4, parity + 6] {
+            let obs = env.reset_with(0, Some(k)).unwrap().to_vec();
+            for (a, b) in first.iter().zip(&obs) {
+                assert!((a - b).abs() < 1e-5, "configuration {k}: {obs:?} vs {first:?}");
+            }
+        }
+    }
+    // And it follows the robot: after driving forward the boxes come nearer along its x axis.
+    env.reset_with(0, Some(0)).unwrap();
+    let before = env.obs().to_vec();
+    for _ in 0..3 {
+        env.step(0).unwrap();
+    }
+    assert!(env.obs()[4] < before[4] - 0.1, "{:?} -> {:?}", before, env.obs());
+}

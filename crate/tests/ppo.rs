@@ -116,7 +116,7 @@ fn evaluation_visits_every_configuration_and_reports_the_metrics() {
     let t = short_friction_training(1);
     let mut rng = <pushwork::math::SeededRng as rand_xoshiro::rand_core::SeedableRng>::seed_from_u64(1);
     let mass_policy = pushwork::rl::Policy::new(12, 4, &[16, 16], &mut rng);
-    let opts = EvalOptions { episodes: 16, seed: 5, start_noise: 0.05, trajectories: true };
+    let opts = EvalOptions { episodes: 16, seed: 5, trajectories: true, ..EvalOptions::default() };
     let mut short = TaskConfig::mass();
     short.max_steps = 20;
     let r = evaluate(&mass_policy, &short, CostVariant::PushingRunning, &opts).unwrap();
@@ -128,7 +128,110 @@ fn evaluation_visits_every_configuration_and_reports_the_metrics() {
     assert!(evaluate(t.policy(), &TaskConfig::mass(), CostVariant::None, &opts).is_err());
     let mut short = TaskConfig::friction();
     short.max_steps = 10;
-    let r = evaluate(t.policy(), &short, CostVariant::None, &EvalOptions { episodes: 3, ..opts }).unwrap();
+    let r = evaluate(t.policy(), &short, CostVariant::None, &EvalOptions { episodes: 3, ..opts.clone() })
+        .unwrap();
     assert_eq!(r.episodes, 3);
     assert!(r.configurations.is_empty() && r.heavy_rate.is_nan());
+}
+
+/// A one-step problem whose constrained optimum is known: action 0 earns 1 and costs 1 J, action
+/// 1 earns nothing and costs nothing. Under a budget of 0.3 J per episode the best policy takes
+/// action 0 with probability 0.3: the constraint binds, and the return is 0.3.
+struct Bandit {
+    obs: [f32; 2],
+    summary: pushwork::EpisodeSummary,
+}
+
+impl pushwork::env::Environment for Bandit {
+    fn observation_size(&self) -> usize {
+        2
+    }
+    fn action_count(&self) -> usize {
+        2
+    }
+    fn reset_env(&mut self, _seed: u64) -> Result<(), pushwork::Error> {
+        self.summary = pushwork::EpisodeSummary::default();
+        Ok(())
+    }
+    fn step_env(&mut self, action: usize) -> Result<pushwork::env::Transition, pushwork::Error> {
+        let (reward, joules) = if action == 0 { (1.0, 1.0) } else { (0.0, 0.0) };
+        self.summary = pushwork::EpisodeSummary {
+            steps: 1,
+            episode_return: reward,
+            success: true,
+            pushing_energy: joules,
+            ..Default::default()
+        };
+        let energy = pushwork::task::StepEnergy { pushing: joules, ..Default::default() };
+        Ok(pushwork::env::Transition { reward, energy, terminated: true, truncated: false })
+    }
+    fn observation(&self) -> &[f32] {
+        &self.obs
+    }
+    fn summary(&self) -> pushwork::EpisodeSummary {
+        self.summary
+    }
+}
+
+/// Trains the bandit under a budget (or none); returns (probability of action 0, mean episode
+/// energy and multiplier over the last 20 updates).
+fn constrained_bandit(seed: u64, budget: Option<f64>, threads: usize) -> (f32, f64, f64) {
+    let cfg = PpoConfig {
+        num_envs: 4,
+        num_steps: 64,
+        total_steps: 200_000,
+        minibatch_size: 64,
+        update_epochs: 4,
+        learning_rate: 1e-3,
+        ent_coef: 0.0,
+        budget: budget.map(|j| pushwork::rl::ppo::BudgetConfig::new(j, pushwork::task::EnergyKind::Pushing)),
+        threads,
+        ..PpoConfig::default()
+    };
+    let envs = (0..4).map(|_| Bandit { obs: [0.5, -0.5], summary: Default::default() }).collect();
+    let mut t = Trainer::new(envs, cfg, seed).unwrap();
+    let mut tail = vec![];
+    while !t.done() {
+        let s = t.update().unwrap();
+        tail.push((s.episode_energy, s.lagrange_multiplier));
+    }
+    let mut scratch = pushwork::rl::PolicyScratch::default();
+    t.policy().evaluate(&[0.5, -0.5], &mut scratch);
+    let last = &tail[tail.len() - 20..];
+    let mean = |f: &dyn Fn(&(f64, f64)) -> f64| last.iter().map(f).sum::<f64>() / last.len() as f64;
+    (scratch.probs[0], mean(&|x| x.0), mean(&|x| x.1))
+}
+
+#[test]
+fn an_energy_budget_binds_at_the_known_constrained_optimum() {
+    // Seen over seeds 1 to 6: P(action 0) 0.29 to 0.31, mean episode energy 0.30 to 0.32 J over the
+    // last 20 updates, multiplier 0.64 to 0.80.
+    for seed in [1, 2, 3] {
+        let (p0, energy, lambda) = constrained_bandit(seed, Some(0.3), 1);
+        assert!((0.2..=0.4).contains(&p0), "seed {seed}: P(action 0) {p0}, expected about 0.3");
+        assert!((0.25..=0.35).contains(&energy), "seed {seed}: mean episode energy {energy} J, budget 0.3 J");
+        assert!(lambda > 0.0, "seed {seed}: the constraint binds, so the multiplier is positive: {lambda}");
+    }
+    // Without the budget the same problem takes action 0 always.
+    let (p0, _, lambda) = constrained_bandit(1, None, 1);
+    assert!(p0 > 0.95 && lambda == 0.0, "unconstrained: P(action 0) {p0}");
+}
+
+#[test]
+fn budget_training_is_identical_whatever_the_thread_count() {
+    let mut one = pushwork::train::Recipe::new("friction", CostVariant::None);
+    one.steps = 2048;
+    one.budget = Some(pushwork::rl::ppo::BudgetConfig::new(50.0, pushwork::task::EnergyKind::Exact));
+    one.ppo.num_envs = Some(4);
+    one.ppo.num_steps = Some(256);
+    one.threads = 1;
+    let two = pushwork::train::Recipe { threads: 2, ..one.clone() };
+    let a = one.train("a".into(), |_| {}).unwrap();
+    let b = two.train("a".into(), |_| {}).unwrap();
+    assert_eq!(a.file.to_json().unwrap(), b.file.to_json().unwrap());
+    // NaN-safe: the statistics as JSON (NaN, "no episode ended", is null).
+    let stats = |h: &[pushwork::rl::ppo::UpdateStats]| serde_json::to_string(h).unwrap();
+    assert_eq!(stats(&a.history), stats(&b.history));
+    assert!(a.file.training.config.budget.is_some(), "the policy file records the budget");
+    assert!(a.history.iter().any(|s| s.episode_energy.is_finite()), "episodes ended and were charged");
 }

@@ -15,7 +15,7 @@ fn load(name: &str) -> PolicyFile {
 
 fn run(file: &PolicyFile, episodes: usize) -> EvalReport {
     let task = file.task_config.clone().expect("a pushing-task policy");
-    let opts = EvalOptions { episodes, seed: 77, start_noise: 0.05, trajectories: false };
+    let opts = EvalOptions { episodes, seed: 77, start_noise: 0.05, ..EvalOptions::default() };
     evaluate(&file.policy, &task, file.cost.unwrap(), &opts).unwrap()
 }
 

@@ -13,11 +13,26 @@ pub mod vec_env;
 pub use self::cartpole::CartPole;
 pub use self::digest::rollout_digest;
 pub use self::info::{Info, RewardCase, Step};
-pub use self::pushing::{distance_to_go, Env};
+pub use self::pushing::Env;
 pub use self::recorder::{EpisodeSummary, Recorder};
 pub use self::vec_env::VecEnv;
 
 use crate::error::Error;
+use crate::task::cost::StepEnergy;
+
+/// What one step of an environment gives a learner.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Transition {
+    /// The reward.
+    pub reward: f64,
+    /// The physical energies of the step (J; zero for an env without them), which an energy
+    /// budget constrains.
+    pub energy: StepEnergy,
+    /// The episode ended (success, failure).
+    pub terminated: bool,
+    /// The episode ran out of time.
+    pub truncated: bool,
+}
 
 /// What a learner needs of an environment: sizes, reset, step, the observation and the summary of
 /// the episode so far.
@@ -28,12 +43,17 @@ pub trait Environment: Send {
     fn action_count(&self) -> usize;
     /// Starts an episode.
     fn reset_env(&mut self, seed: u64) -> Result<(), Error>;
-    /// One step: `(reward, terminated, truncated)`.
-    fn step_env(&mut self, action: usize) -> Result<(f64, bool, bool), Error>;
+    /// One step.
+    fn step_env(&mut self, action: usize) -> Result<Transition, Error>;
     /// The current observation.
     fn observation(&self) -> &[f32];
     /// The episode so far.
     fn summary(&self) -> EpisodeSummary;
+    /// The least energy still needed to finish from here (J; the potential of an energy budget's
+    /// cost shaping; 0 for an env without one).
+    fn energy_to_go(&self) -> f64 {
+        0.0
+    }
 }
 
 impl Environment for Env {
@@ -46,15 +66,20 @@ impl Environment for Env {
     fn reset_env(&mut self, seed: u64) -> Result<(), Error> {
         self.reset(seed).map(|_| ())
     }
-    fn step_env(&mut self, action: usize) -> Result<(f64, bool, bool), Error> {
+    fn step_env(&mut self, action: usize) -> Result<Transition, Error> {
         let s = self.step(action as i64)?;
-        Ok((s.reward, s.terminated, s.truncated))
+        let i = &s.info;
+        let energy = StepEnergy { pushing: i.pushing_energy, exact: i.exact_work, robot: i.robot_energy };
+        Ok(Transition { reward: s.reward, energy, terminated: s.terminated, truncated: s.truncated })
     }
     fn observation(&self) -> &[f32] {
         self.obs()
     }
     fn summary(&self) -> EpisodeSummary {
         self.recorder().summary
+    }
+    fn energy_to_go(&self) -> f64 {
+        Env::energy_to_go(self)
     }
 }
 
@@ -69,8 +94,9 @@ impl Environment for CartPole {
         self.reset(seed);
         Ok(())
     }
-    fn step_env(&mut self, action: usize) -> Result<(f64, bool, bool), Error> {
-        self.step(action)
+    fn step_env(&mut self, action: usize) -> Result<Transition, Error> {
+        let (reward, terminated, truncated) = self.step(action)?;
+        Ok(Transition { reward, energy: StepEnergy::default(), terminated, truncated })
     }
     fn observation(&self) -> &[f32] {
         self.obs()

@@ -16,26 +16,9 @@ use crate::math::{uniform, DVec2, Fnv1a, SeededRng};
 use crate::sim::geometry::{Footprint, Pose};
 use crate::sim::robot::Action;
 use crate::sim::world::{Scene, World, MAX_BOXES};
-use crate::task::config::{Goal, Layout, RewardRule, TaskConfig};
+use crate::task::config::{Goal, Layout, ObservationFrame, RewardRule, TaskConfig};
 use crate::task::cost::{footprint_travel, pushing_energy, CostVariant, Normaliser, StepEnergy};
-
-/// The distance (m) still to go: box 0 to the goal region, or the farthest box to the circle's
-/// edge (0 once there). The shaping potential is `-shaping x` this.
-pub fn distance_to_go(cfg: &TaskConfig, world: &World) -> f64 {
-    match cfg.goal {
-        Goal::Region { region } => {
-            let p = world.box_pose(0).0;
-            let dx = (region.x_min - p.x).max(0.0).max(p.x - region.x_max);
-            let dy = (region.y_min - p.y).max(0.0).max(p.y - region.y_max);
-            libm::sqrt(dx * dx + dy * dy)
-        }
-        Goal::LeaveCircle { radius } => {
-            let o = cfg.robot_start.pos();
-            let far = (0..world.box_count()).map(|i| (world.box_pose(i).0 - o).length()).fold(0.0, f64::max);
-            (radius - far).max(0.0)
-        }
-    }
-}
+use crate::task::to_go::{distance_to_go, energy_to_go};
 
 /// One env of a task.
 pub struct Env {
@@ -54,6 +37,8 @@ pub struct Env {
     digest: Fnv1a,
     heaviest: usize,
     configuration: usize,
+    /// The heading of the robot's start (before start noise), for the robot-frame observation.
+    start_heading: f64,
 }
 
 impl Env {
@@ -80,6 +65,7 @@ impl Env {
             digest: Fnv1a::default(),
             heaviest,
             configuration: 0,
+            start_heading: 0.0,
         })
     }
 
@@ -136,6 +122,18 @@ impl Env {
         &self.obs
     }
 
+    /// The least pushing energy still needed to reach the goal from where the boxes are (J; 0
+    /// before the first reset): see [`crate::task::to_go::energy_to_go`].
+    pub fn energy_to_go(&self) -> f64 {
+        match &self.world {
+            Some(w) => {
+                let (fps, n) = footprints(w);
+                energy_to_go(&self.cfg, &fps[..n])
+            }
+            None => 0.0,
+        }
+    }
+
     /// The episode so far.
     pub fn recorder(&self) -> &Recorder {
         &self.recorder
@@ -179,6 +177,7 @@ impl Env {
                 (i, self.cfg.configuration(i)?)
             }
         };
+        self.start_heading = robot.angle;
         let mut robot = robot;
         let noise = self.cfg.start_noise;
         if noise > 0.0 {
@@ -215,8 +214,26 @@ impl Env {
     }
 
     fn write_obs(&mut self) {
-        if let Some(w) = &self.world {
-            w.write_poses(&self.order, &mut self.obs);
+        let Some(w) = &self.world else { return };
+        w.write_poses(&self.order, &mut self.obs);
+        if self.cfg.observation == ObservationFrame::Robot {
+            // From world poses to the robot's frame (f32 throughout, as the world poses are).
+            let (rx, ry, c, s) = (self.obs[0], self.obs[1], self.obs[2], self.obs[3]);
+            let local = |x: f32, y: f32| {
+                let (dx, dy) = (x - rx, y - ry);
+                (c * dx + s * dy, -s * dx + c * dy)
+            };
+            let (c0, s0) = (libm::cos(self.start_heading) as f32, libm::sin(self.start_heading) as f32);
+            // The reference point: the goal circle's centre (the robot's start unless moved).
+            let centre = self.cfg.circle_centre();
+            let (sx, sy) = local(centre.x as f32, centre.y as f32);
+            self.obs[..4].copy_from_slice(&[sx, sy, c * c0 + s * s0, s * c0 - c * s0]);
+            for k in 1..self.obs.len() / 4 {
+                let b = &mut self.obs[4 * k..4 * k + 4];
+                let (x, y) = local(b[0], b[1]);
+                let (bc, bs) = (b[2], b[3]);
+                b.copy_from_slice(&[x, y, bc * c + bs * s, bs * c - bc * s]);
+            }
         }
     }
 
@@ -251,7 +268,8 @@ impl Env {
         let r = self.reward(&m, success);
         let world = self.world.as_ref().expect("checked above");
         let shaping = if self.cfg.shaping > 0.0 {
-            self.cfg.shaping * (m.to_go_before - distance_to_go(&self.cfg, world))
+            let (fps, n) = footprints(world);
+            self.cfg.shaping * (m.to_go_before - distance_to_go(&self.cfg, &fps[..n]))
         } else {
             0.0
         };
@@ -295,7 +313,7 @@ impl Env {
         for (i, fp) in start_fp.iter_mut().enumerate().take(n) {
             *fp = world.footprint(i);
         }
-        let to_go_before = if cfg.shaping > 0.0 { distance_to_go(cfg, world) } else { 0.0 };
+        let to_go_before = if cfg.shaping > 0.0 { distance_to_go(cfg, &start_fp[..n]) } else { 0.0 };
         let phys = world.step(cfg.robot.command(action), cfg.substeps);
         let mut energy = StepEnergy { robot: phys.robot_work, ..StepEnergy::default() };
         let mut pushing = false;
@@ -325,8 +343,8 @@ impl Env {
         let world = self.world.as_ref().expect("stepped after reset");
         match self.cfg.goal {
             Goal::Region { region } => (region.contains(world.box_pose(0).0), None),
-            Goal::LeaveCircle { radius } => {
-                let o = self.cfg.robot_start.pos();
+            Goal::LeaveCircle { radius, .. } => {
+                let o = self.cfg.circle_centre();
                 let mut outside = 0;
                 let mut which = None;
                 for i in 0..world.box_count() {
@@ -392,6 +410,16 @@ impl Env {
         s.heavy_chosen = pushed_out.map(|i| i == self.heaviest);
         s.episode_cost = r.episode_cost;
     }
+}
+
+/// The footprints of a world's boxes (the first `n` of the array), without allocating.
+fn footprints(world: &World) -> ([Footprint; MAX_BOXES], usize) {
+    let mut fps = [Footprint { centre: DVec2::ZERO, angle: 0.0, half_x: 0.0, half_y: 0.0 }; MAX_BOXES];
+    let n = world.box_count();
+    for (i, fp) in fps.iter_mut().enumerate().take(n) {
+        *fp = world.footprint(i);
+    }
+    (fps, n)
 }
 
 /// What the physics phase of a step measured.

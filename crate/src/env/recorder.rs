@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::math::DVec2;
+use crate::task::cost::{EnergyKind, StepEnergy};
 
 /// A compact summary of a finished episode (no allocation).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -49,6 +50,13 @@ pub struct Recorder {
     pub path_length: Vec<f64>,
     /// Each box's path length on the low-friction band (m).
     pub low_band_length: Vec<f64>,
+}
+
+impl EpisodeSummary {
+    /// The episode's total energy of a kind (J).
+    pub fn energy(&self, kind: EnergyKind) -> f64 {
+        StepEnergy { pushing: self.pushing_energy, exact: self.exact_work, robot: self.robot_energy }.of(kind)
+    }
 }
 
 impl Recorder {

@@ -86,8 +86,12 @@ pub(crate) fn run_one(
     let name = format!("{task}-{}-{index}", variant.name());
     let path = out.join(format!("{name}.json"));
     let trained = recipe.train(recipe.command(&path.display().to_string()), |_| {})?;
-    let opts =
-        EvalOptions { episodes: budget.episodes, seed: 1000, start_noise: START_NOISE, trajectories: false };
+    let opts = EvalOptions {
+        episodes: budget.episodes,
+        seed: 1000,
+        start_noise: START_NOISE,
+        ..EvalOptions::default()
+    };
     let report = evaluate_file(&trained.file, &opts)?;
     trained.file.write(&path)?;
     Ok(Run { task, variant, index, history: trained.history, report })

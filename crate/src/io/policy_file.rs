@@ -12,13 +12,13 @@ use crate::error::Error;
 use crate::rl::policy::Policy;
 use crate::rl::ppo::{PpoConfig, Trainer};
 use crate::sim::robot::Action;
-use crate::task::config::TaskConfig;
+use crate::task::config::{TaskConfig, TASK_VERSION};
 use crate::task::cost::{CostVariant, Normaliser};
 
 /// The `format` field of every policy file.
 pub const FORMAT: &str = "pushwork-policy";
-/// The current version.
-pub const VERSION: u32 = 1;
+/// The current version: 2 adds `task_version`.
+pub const VERSION: u32 = 2;
 /// Largest policy file accepted (bytes).
 pub const MAX_POLICY_BYTES: usize = 16 << 20;
 
@@ -52,9 +52,13 @@ pub struct Training {
 pub struct PolicyFile {
     /// Always "pushwork-policy".
     pub format: String,
-    /// Format version (1).
+    /// Format version (2).
     pub version: u32,
-    /// Task name: "friction", "mass" or "cartpole".
+    /// The version of the task physics the policy was trained on ([`TASK_VERSION`]); a file
+    /// without one predates it (0).
+    #[serde(default)]
+    pub task_version: u32,
+    /// Task name: "friction", "mass", "mass-near", a custom config's name, or "cartpole".
     pub task: String,
     /// The cost variant trained with (none for CartPole).
     pub cost: Option<CostVariant>,
@@ -104,6 +108,7 @@ impl PolicyFile {
         PolicyFile {
             format: FORMAT.into(),
             version: VERSION,
+            task_version: TASK_VERSION,
             task: task.name.clone(),
             cost: Some(cost),
             task_config: Some(task.clone()),
@@ -146,20 +151,42 @@ impl PolicyFile {
         if self.format != FORMAT {
             return Err(Error::invalid("format", format!("must be \"{FORMAT}\", not \"{}\"", self.format)));
         }
+        if self.version == 1 {
+            return Err(Error::invalid(
+                "version",
+                format!(
+                    "1: this policy was trained on the physics before box-floor friction joined the \
+                     contact solve (task version 0; this build runs task version {TASK_VERSION}), and \
+                     would push boxes it can no longer move; retrain it with its command: {}",
+                    self.command
+                ),
+            ));
+        }
         if self.version != VERSION {
             return Err(Error::invalid(
                 "version",
                 format!("{} is not supported (this build reads {VERSION})", self.version),
             ));
         }
+        if self.task_version != TASK_VERSION {
+            return Err(Error::invalid(
+                "task_version",
+                format!(
+                    "{} is not this build's task version {TASK_VERSION}: the physics differ; retrain \
+                     with: {}",
+                    self.task_version, self.command
+                ),
+            ));
+        }
         self.validate_networks()?;
         self.training.config.validate()?;
         match (&self.task_config, self.task.as_str()) {
             (None, "cartpole") => Ok(()),
-            (Some(cfg), "friction" | "mass") => self.validate_task(cfg),
-            (_, task) => {
-                Err(Error::invalid("task", format!("\"{task}\" with this task_config is not a known task")))
-            }
+            (Some(cfg), _) => self.validate_task(cfg),
+            (None, task) => Err(Error::invalid(
+                "task_config",
+                format!("is missing: \"{task}\" is not a task without a config (only cartpole is)"),
+            )),
         }
     }
 
@@ -269,6 +296,7 @@ mod tests {
         PolicyFile {
             format: FORMAT.into(),
             version: VERSION,
+            task_version: TASK_VERSION,
             task: "friction".into(),
             cost: Some(CostVariant::PushingRunning),
             task_config: Some(cfg.clone()),
@@ -312,6 +340,15 @@ mod tests {
         let mut f = good.clone();
         f.version = 99;
         cases.push((f.to_json().unwrap(), "version"));
+        let mut f = good.clone();
+        f.version = 1;
+        cases.push((f.to_json().unwrap(), "before box-floor friction joined the contact solve"));
+        let mut f = good.clone();
+        f.task_version = 0;
+        cases.push((f.to_json().unwrap(), "task_version"));
+        let mut f = good.clone();
+        f.task_config = None;
+        cases.push((f.to_json().unwrap(), "task_config"));
         let mut f = good.clone();
         f.policy.actor.params.truncate(10);
         cases.push((f.to_json().unwrap(), "network parameters"));

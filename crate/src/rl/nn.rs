@@ -302,6 +302,22 @@ impl Adam {
         Adam { m: vec![0.0; n], v: vec![0.0; n], t: 0, beta1: 0.9, beta2: 0.999, eps: 1e-5 }
     }
 
+    /// Checks a restored optimiser against its network's parameter count.
+    pub fn validate(&self, name: &str, params: usize) -> Result<(), crate::Error> {
+        if self.m.len() != params || self.v.len() != params {
+            return Err(crate::Error::invalid(
+                name,
+                format!("holds moments for {} parameters, not {params}", self.m.len()),
+            ));
+        }
+        let ok = self.m.iter().chain(&self.v).all(|x| x.is_finite())
+            && [self.beta1, self.beta2, self.eps].iter().all(|x| x.is_finite() && *x >= 0.0);
+        if !ok {
+            return Err(crate::Error::invalid(name, "must be finite"));
+        }
+        Ok(())
+    }
+
     /// One step of size `lr` along `grad`.
     pub fn step(&mut self, params: &mut [f32], grad: &[f32], lr: f32) {
         self.t += 1;

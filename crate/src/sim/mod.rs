@@ -10,5 +10,5 @@ pub mod world;
 
 pub use self::friction::{Floor, GRAVITY};
 pub use self::geometry::{Footprint, Pose, Rect};
-pub use self::robot::{Action, RobotSpec};
+pub use self::robot::{Action, DriveModel, RobotSpec};
 pub use self::world::{BoxShape, Obstacle, Scene, World, MAX_BOXES};

@@ -86,7 +86,50 @@ pub struct RobotSpec {
     pub max_torque: f64,
     /// Wheel power limit (W) (default: 120).
     pub max_power: f64,
+    /// How the wheels follow the command (default: fetch).
+    #[serde(default)]
+    pub drive: DriveModel,
 }
+
+/// How the robot's wheels follow the commanded speed and turn rate.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DriveModel {
+    /// Fetch's wheels: forces within the torque and power limits, so a load slows the robot (it
+    /// pushes the 50 kg box on mu 0.5 with 245 of its 288.7 N and accelerates slowly).
+    #[default]
+    Fetch,
+    /// An ideal velocity servo, as a simulator's velocity motors with a large force limit: the
+    /// robot holds its commanded speed whatever it pushes (its body is [`SERVO_MASS_FACTOR`] times
+    /// heavier in the contact solve; a wall still stops it), and its wheels deliver whatever force
+    /// that takes.
+    Servo,
+}
+
+impl DriveModel {
+    /// Every model.
+    pub const ALL: [DriveModel; 2] = [DriveModel::Fetch, DriveModel::Servo];
+
+    /// The name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            DriveModel::Fetch => "fetch",
+            DriveModel::Servo => "servo",
+        }
+    }
+
+    /// Parses a name of [`DriveModel::name`].
+    pub fn parse(name: &str) -> Result<Self, Error> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| Error::UnknownName { what: "drive", name: name.to_string() })
+    }
+}
+
+/// A servo-driven robot is this many times heavier in the contact solve: a 245 N load slows it by
+/// 2e-5 m/s per substep, and the impulse it receives is still well above f32 rounding.
+pub const SERVO_MASS_FACTOR: f64 = 1e3;
 
 impl Default for RobotSpec {
     fn default() -> Self {
@@ -99,6 +142,7 @@ impl Default for RobotSpec {
             speed_fraction: 0.5,
             max_torque: 8.85,
             max_power: 120.0,
+            drive: DriveModel::Fetch,
         }
     }
 }
@@ -179,11 +223,13 @@ pub fn drive(spec: &RobotSpec, heading: f64, v: DVec2, w: f64, command: (f64, f6
     };
     let (ll, lr) = (limit(vf - w * half), limit(vf + w * half));
     let mut scale: f64 = 1.0;
-    if fl.abs() > ll {
-        scale = scale.min(ll / fl.abs());
-    }
-    if fr.abs() > lr {
-        scale = scale.min(lr / fr.abs());
+    if spec.drive == DriveModel::Fetch {
+        if fl.abs() > ll {
+            scale = scale.min(ll / fl.abs());
+        }
+        if fr.abs() > lr {
+            scale = scale.min(lr / fr.abs());
+        }
     }
     fl *= scale;
     fr *= scale;
@@ -199,10 +245,21 @@ pub fn drive(spec: &RobotSpec, heading: f64, v: DVec2, w: f64, command: (f64, f6
 /// the speed keeps its sign; a stalled wheel (no motion) does no work, and braking counts as work
 /// done (no regeneration).
 pub fn wheel_work(spec: &RobotSpec, d: &DriveOutput, before: (f64, f64), after: (f64, f64), dt: f64) -> f64 {
+    wheel_work_with(spec, (d.force_left, d.force_right), before, after, dt)
+}
+
+/// [`wheel_work`] for given wheel forces `(left, right)` (N).
+pub fn wheel_work_with(
+    spec: &RobotSpec,
+    forces: (f64, f64),
+    before: (f64, f64),
+    after: (f64, f64),
+    dt: f64,
+) -> f64 {
     let half = 0.5 * spec.track;
     let left = 0.5 * ((before.0 - before.1 * half) + (after.0 - after.1 * half));
     let right = 0.5 * ((before.0 + before.1 * half) + (after.0 + after.1 * half));
-    (d.force_left * left).abs() * dt + (d.force_right * right).abs() * dt
+    (forces.0 * left).abs() * dt + (forces.1 * right).abs() * dt
 }
 
 #[cfg(test)]

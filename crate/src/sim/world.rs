@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 use crate::math::DVec2;
 use crate::sim::friction::{self, Floor};
 use crate::sim::geometry::{Footprint, Pose as Place, Rect};
-use crate::sim::robot::{self, RobotSpec};
+use crate::sim::robot::{self, DriveModel, RobotSpec, SERVO_MASS_FACTOR};
 
 /// Most boxes a world holds.
 pub const MAX_BOXES: usize = 8;
@@ -325,6 +325,12 @@ impl World {
             .friction(CONTACT_FRICTION)
             .user_data(Role::Robot.encode());
         let robot_collider = world.colliders.insert_with_parent(rc, robot, &mut world.bodies);
+        if spec.drive == DriveModel::Servo {
+            let k = SERVO_MASS_FACTOR - 1.0;
+            let extra =
+                MassProperties::new(Vector::ZERO, (spec.mass * k) as f32, (spec.inertia() * k) as f32);
+            world.bodies[robot].set_additional_mass_properties(extra, true);
+        }
         let mut boxes = Vec::with_capacity(scene.boxes.len());
         for (i, (b, p)) in scene.boxes.iter().zip(box_starts).enumerate() {
             let body = RigidBodyBuilder::dynamic()
@@ -551,7 +557,22 @@ impl World {
         }
         let rb = &self.world.bodies[self.robot];
         let after = (vec2(rb.linvel()).dot(fwd), rb.angvel() as f64);
-        out.robot_work += robot::wheel_work(&self.robot_spec, &d, before, after, dt);
+        let spec = &self.robot_spec;
+        let forces = match spec.drive {
+            DriveModel::Fetch => (d.force_left, d.force_right),
+            DriveModel::Servo => {
+                // The servo holds the speed: its wheels also deliver the impulse the contacts
+                // took from the (heavy) body, along its heading and as a torque.
+                let k = SERVO_MASS_FACTOR;
+                let push = -(vec2(rb.linvel()) - d.v).dot(fwd) * spec.mass * k / dt;
+                let twist = -(rb.angvel() as f64 - d.w) * spec.inertia() * k / dt;
+                (
+                    d.force_left + 0.5 * push - twist / spec.track,
+                    d.force_right + 0.5 * push + twist / spec.track,
+                )
+            }
+        };
+        out.robot_work += robot::wheel_work_with(spec, forces, before, after, dt);
         self.record_contacts(out);
     }
 

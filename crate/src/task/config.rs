@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::math::check_range;
+use crate::math::{check_range, DVec2};
 use crate::sim::friction::Floor;
 use crate::sim::geometry::{Pose, Rect};
 use crate::sim::robot::RobotSpec;
@@ -35,10 +35,13 @@ pub enum Goal {
         /// The region.
         region: Rect,
     },
-    /// Exactly one box centre is outside the circle about the robot's start.
+    /// Exactly one box centre is outside the circle (about the robot's start unless `centre`).
     LeaveCircle {
         /// Radius (m).
         radius: f64,
+        /// The circle's centre `[x, y]` (m); none: the robot's start.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        centre: Option<[f64; 2]>,
     },
 }
 
@@ -70,11 +73,14 @@ pub enum Layout {
     /// The starts as given.
     Fixed,
     /// Configurations: the whole scene turned about the robot's start to each heading, each with
-    /// boxes 0 and 1 swapped or not (`2 x headings.len()` configurations); a reset without a
-    /// configuration draws one uniformly.
+    /// boxes 0 and 1 swapped or not (`2 x headings.len()` configurations; `headings.len()` with
+    /// `swap: false`); a reset without a configuration draws one uniformly.
     Turned {
         /// Robot headings (rad).
         headings: Vec<f64>,
+        /// Whether each heading also comes with boxes 0 and 1 swapped (default: true, the paper's).
+        #[serde(default = "swap_default")]
+        swap: bool,
     },
     /// A seeded random heading in [-pi, pi) and a random swap at every reset.
     RandomTurn,
@@ -142,11 +148,59 @@ pub struct TaskConfig {
     /// which beats finishing under running bounds (default: 0.005, a tenth of a full-speed step).
     #[serde(default = "default_min_push_travel")]
     pub min_push_travel: f64,
+    /// The frame of the observation (default: world, the paper's).
+    #[serde(default)]
+    pub observation: ObservationFrame,
+}
+
+/// The frame in which the observation gives the poses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObservationFrame {
+    /// World frame, the paper's: `[robot x, y, cos, sin]` then `[x, y, cos, sin]` per box.
+    #[default]
+    World,
+    /// The robot's own frame: `[x, y]` of the start point (the circle's centre) in the robot's
+    /// frame and `[cos, sin]` of the robot's heading from its start heading, then per box `[x, y]`
+    /// of its centre in the robot's frame and `[cos, sin]` of its angle from the robot's heading.
+    /// The same scene turned about the start (the configurations of a turned layout) then gives
+    /// the same observations.
+    Robot,
+}
+
+impl ObservationFrame {
+    /// Every frame.
+    pub const ALL: [ObservationFrame; 2] = [ObservationFrame::World, ObservationFrame::Robot];
+
+    /// The name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObservationFrame::World => "world",
+            ObservationFrame::Robot => "robot",
+        }
+    }
+
+    /// Parses a name of [`ObservationFrame::name`].
+    pub fn parse(name: &str) -> Result<Self, Error> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| Error::UnknownName { what: "observation frame", name: name.to_string() })
+    }
+}
+
+fn swap_default() -> bool {
+    true
 }
 
 fn default_min_push_travel() -> f64 {
     0.005
 }
+
+/// The version of the task physics (contact model and energies): policy files record it, and a
+/// policy trained on another version is refused. 1: box-floor friction inside the contact solve
+/// (0.2.0); 0: friction applied after the solve (0.1.x).
+pub const TASK_VERSION: u32 = 1;
 
 /// The room of OpenRooms scene0420_01.
 pub const ROOM: Rect = Rect { x_min: -3.418, x_max: 3.533, y_min: -2.803, y_max: 2.722 };
@@ -182,6 +236,7 @@ impl TaskConfig {
             fixed_bounds: FixedBounds::default(),
             shaping: 0.0,
             min_push_travel: default_min_push_travel(),
+            observation: ObservationFrame::World,
         }
     }
 
@@ -201,18 +256,53 @@ impl TaskConfig {
                     -core::f64::consts::FRAC_PI_2,
                     core::f64::consts::FRAC_PI_2,
                 ],
+                swap: true,
             },
-            goal: Goal::LeaveCircle { radius: 1.5 },
+            goal: Goal::LeaveCircle { radius: 1.5, centre: None },
             reward: RewardRule::EpisodeCost { success: 100.0 },
             ..Self::friction()
         }
     }
 
-    /// A task by name: `friction` or `mass`.
+    /// The scenario beside the paper's mass task in which the physical cost decides (measured in
+    /// docs/results.md): the 50 kg box 0.9 m straight ahead of the robot, the 10 kg one 0.9 m to
+    /// its left, the scene turned to the four headings with the boxes never swapped. A scripted
+    /// push takes the heavy box out in 22 steps and 153 J, the light one in 34 steps and 32 J: a
+    /// robot that counts only time takes the heavy box, one that counts joules turns to the light.
+    pub fn mass_near() -> Self {
+        let mut cfg = Self::mass();
+        cfg.name = "mass-near".into();
+        let radial = |x: f64, y: f64| Pose { x, y, angle: y.atan2(x) };
+        cfg.boxes[0].start = radial(0.0, 0.9);
+        cfg.boxes[1].start = radial(0.9, 0.0);
+        if let Layout::Turned { swap, .. } = &mut cfg.layout {
+            *swap = false;
+        }
+        cfg
+    }
+
+    /// The names [`TaskConfig::named`] knows.
+    pub const NAMES: [&'static str; 3] = ["friction", "mass", "mass-near"];
+
+    /// The centre of a leave-circle goal: its own, or the robot's start.
+    pub fn circle_centre(&self) -> DVec2 {
+        match self.goal {
+            Goal::LeaveCircle { centre: Some([x, y]), .. } => DVec2::new(x, y),
+            _ => self.robot_start.pos(),
+        }
+    }
+
+    /// Whether this task pays its cost once per episode (the mass tasks) rather than per step.
+    pub fn is_episode_cost(&self) -> bool {
+        matches!(self.reward, RewardRule::EpisodeCost { .. })
+    }
+
+    /// A task by name: `friction`, `mass` or `mass-near`.
     pub fn named(name: &str) -> Result<Self, Error> {
         match name {
             "friction" => Ok(Self::friction()),
             "mass" => Ok(Self::mass()),
+            "mass-near" => Ok(Self::mass_near()),
             _ => Err(Error::UnknownName { what: "task", name: name.to_string() }),
         }
     }
@@ -294,7 +384,7 @@ impl TaskConfig {
     }
 
     fn validate_layout(&self) -> Result<(), Error> {
-        if let Layout::Turned { headings } = &self.layout {
+        if let Layout::Turned { headings, .. } = &self.layout {
             if headings.is_empty() || headings.len() > 64 {
                 return Err(Error::invalid("layout.headings", "must hold 1 to 64 headings"));
             }
@@ -320,7 +410,13 @@ impl TaskConfig {
                     return Err(Error::invalid("goal.region", "must have x_min < x_max and y_min < y_max"));
                 }
             }
-            Goal::LeaveCircle { radius } => check_range("goal.radius", radius, 0.1, 50.0)?,
+            Goal::LeaveCircle { radius, centre } => {
+                check_range("goal.radius", radius, 0.1, 50.0)?;
+                if let Some([x, y]) = centre {
+                    check_range("goal.centre[0]", x, self.room.x_min, self.room.x_max)?;
+                    check_range("goal.centre[1]", y, self.room.y_min, self.room.y_max)?;
+                }
+            }
         }
         match self.reward {
             RewardRule::StepCost { success, push, idle } => {

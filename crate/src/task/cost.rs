@@ -76,6 +76,42 @@ impl CostVariant {
     }
 }
 
+/// Which energy: the paper's pushing energy E(t), the exact friction work, or the robot's wheel
+/// work (what an energy budget counts).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EnergyKind {
+    /// The paper's pushing energy E(t).
+    #[default]
+    Pushing,
+    /// The exact dissipated box-floor friction work.
+    Exact,
+    /// The robot's wheel work.
+    Robot,
+}
+
+impl EnergyKind {
+    /// Every kind.
+    pub const ALL: [EnergyKind; 3] = [EnergyKind::Pushing, EnergyKind::Exact, EnergyKind::Robot];
+
+    /// The name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            EnergyKind::Pushing => "pushing",
+            EnergyKind::Exact => "exact",
+            EnergyKind::Robot => "robot",
+        }
+    }
+
+    /// Parses a name of [`EnergyKind::name`].
+    pub fn parse(name: &str) -> Result<Self, Error> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| Error::UnknownName { what: "energy", name: name.to_string() })
+    }
+}
+
 /// The energies of one action step (J), summed over the boxes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StepEnergy {
@@ -85,6 +121,17 @@ pub struct StepEnergy {
     pub exact: f64,
     /// The mechanical work of the robot's wheels, sum of |F v| dt.
     pub robot: f64,
+}
+
+impl StepEnergy {
+    /// The energy of a kind.
+    pub fn of(&self, kind: EnergyKind) -> f64 {
+        match kind {
+            EnergyKind::Pushing => self.pushing,
+            EnergyKind::Exact => self.exact,
+            EnergyKind::Robot => self.robot,
+        }
+    }
 }
 
 /// Running minimum and maximum of the values seen so far.

@@ -12,7 +12,7 @@ impl TaskConfig {
     pub fn configuration_count(&self) -> usize {
         match &self.layout {
             Layout::Fixed => 1,
-            Layout::Turned { headings } => 2 * headings.len(),
+            Layout::Turned { headings, swap } => (1 + *swap as usize) * headings.len(),
             Layout::RandomTurn => 0,
         }
     }
@@ -41,8 +41,11 @@ impl TaskConfig {
             Layout::Fixed if index == 0 => {
                 Ok((self.robot_start, self.boxes.iter().map(|b| b.start).collect()))
             }
-            Layout::Turned { headings } if index < 2 * headings.len() => {
+            Layout::Turned { headings, swap: true } if index < 2 * headings.len() => {
                 Ok(self.turned_starts(headings[index / 2], index % 2 == 1))
+            }
+            Layout::Turned { headings, swap: false } if index < headings.len() => {
+                Ok(self.turned_starts(headings[index], false))
             }
             _ => Err(Error::invalid(
                 "configuration",
@@ -59,13 +62,14 @@ impl TaskConfig {
     /// ratio, boxes swapped on odd k), so that any number of configurations can be drawn.
     pub fn only_configuration(&self, k: usize) -> Result<TaskConfig, Error> {
         let beyond = match &self.layout {
-            Layout::Turned { headings } => k >= 2 * headings.len(),
+            Layout::Turned { .. } => k >= self.configuration_count(),
             Layout::RandomTurn => true,
             Layout::Fixed => false,
         };
         let (robot, boxes) = if beyond {
             let h = ((k as f64 * 0.618_033_988_749_895).fract() * 2.0 - 1.0) * core::f64::consts::PI;
-            self.turned_starts(h, k % 2 == 1)
+            let swap = !matches!(self.layout, Layout::Turned { swap: false, .. });
+            self.turned_starts(h, swap && k % 2 == 1)
         } else {
             self.configuration(k)?
         };

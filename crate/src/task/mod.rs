@@ -1,12 +1,18 @@
 //! The tasks: what a task is made of ([`config`]: room, floor, boxes, goal, reward rule, with
-//! validation), where things start ([`layout`]: configurations and start checks), and what the
-//! robot pays ([`cost`]: the paper's pushing energy and the normalisers of c(t) and c(tau)).
+//! validation), what a user changes ([`edits`]: mu, masses, drive), where things start ([`layout`]: configurations and start checks), what the robot
+//! pays ([`cost`]: the paper's pushing energy and the normalisers of c(t) and c(tau)), and what is
+//! still to do ([`to_go`]: the distance and the least energy to the goal).
 
 pub mod config;
 pub mod cost;
+pub mod edits;
 pub mod layout;
+pub mod to_go;
 
-pub use self::config::{BoxSpec, Goal, Layout, RewardRule, TaskConfig, MAX_CONFIG_BYTES, ROOM};
-pub use self::cost::{CostVariant, FixedBounds, Normaliser, StepEnergy};
+pub use self::config::{
+    BoxSpec, Goal, Layout, ObservationFrame, RewardRule, TaskConfig, MAX_CONFIG_BYTES, ROOM, TASK_VERSION,
+};
+pub use self::cost::{CostVariant, EnergyKind, FixedBounds, Normaliser, StepEnergy};
+pub use self::edits::Edits;
 pub use crate::sim::geometry::{Pose, Rect};
 pub use crate::sim::world::{Obstacle, MAX_BOXES};

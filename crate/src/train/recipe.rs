@@ -8,9 +8,10 @@ use serde::{Deserialize, Serialize};
 use crate::env::Env;
 use crate::error::Error;
 use crate::io::policy_file::PolicyFile;
-use crate::rl::ppo::{PpoConfig, Trainer, UpdateStats};
-use crate::task::config::TaskConfig;
-use crate::task::cost::CostVariant;
+use crate::rl::ppo::{BudgetConfig, PpoConfig, Trainer, UpdateStats};
+use crate::sim::robot::DriveModel;
+use crate::task::config::{ObservationFrame, TaskConfig};
+use crate::task::cost::{CostVariant, EnergyKind};
 
 /// Start noise of training and evaluation (m and rad). With a fixed start and a greedy policy all
 /// 30 evaluation episodes would be one episode; a policy trained without noise reached only 0.63
@@ -26,11 +27,16 @@ pub const MASS_ENT_COEF: f32 = 0.001;
 /// task (success reward 10), 30 for the mass task (success reward 100; with k = 10 two of ten
 /// configurations never learnt to finish).
 pub fn training_shaping(task: &str) -> f64 {
-    if task == "mass" {
+    if is_episode_cost(task) {
         30.0
     } else {
         10.0
     }
+}
+
+/// Whether the named task is a mass task (its cost paid once per episode).
+fn is_episode_cost(task: &str) -> bool {
+    TaskConfig::named(task).is_ok_and(|c| c.is_episode_cost())
 }
 
 /// PPO settings that a recipe may override (unset ones keep the preset's value, or the task's
@@ -58,6 +64,8 @@ pub struct PpoOverrides {
     pub clip_coef: Option<f32>,
     /// Hidden layer widths.
     pub hidden: Option<Vec<usize>>,
+    /// Anneal the learning rate to 0 over training.
+    pub anneal_lr: Option<bool>,
 }
 
 /// Everything a training run is made of.
@@ -82,8 +90,15 @@ pub struct Recipe {
     /// Weight of the potential-based shaping term (default: [`training_shaping`] of the task;
     /// 0 gives the paper's reward exactly).
     pub shaping: Option<f64>,
+    /// The observation frame (default: the task's, world for both of the paper's tasks).
+    pub observation: Option<ObservationFrame>,
+    /// The robot's drive (default: the task's, Fetch's wheels).
+    pub drive: Option<DriveModel>,
     /// PPO overrides.
     pub ppo: PpoOverrides,
+    /// An energy budget: train the no-cost reward subject to a mean episode energy of at most the
+    /// budget (PPO-Lagrangian); the cost variant must then be `none` (default: no budget).
+    pub budget: Option<BudgetConfig>,
     /// Threads for rollouts and gradients, 0 for all cores (default: 0; results do not depend on it).
     #[serde(skip)]
     pub threads: usize,
@@ -100,7 +115,10 @@ impl Default for Recipe {
             configuration: None,
             start_noise: START_NOISE,
             shaping: None,
+            observation: None,
+            drive: None,
             ppo: PpoOverrides::default(),
+            budget: None,
             threads: 0,
         }
     }
@@ -134,6 +152,12 @@ impl Recipe {
         }
         task.start_noise = self.start_noise;
         task.shaping = self.shaping();
+        if let Some(o) = self.observation {
+            task.observation = o;
+        }
+        if let Some(d) = self.drive {
+            task.robot.drive = d;
+        }
         task.validate()?;
         Ok(task)
     }
@@ -143,7 +167,7 @@ impl Recipe {
         let mut c = PpoConfig::preset(&self.preset)?;
         c.total_steps = self.steps;
         c.threads = self.threads;
-        if self.task == "mass" && self.preset == "default" {
+        if is_episode_cost(&self.task) && self.preset == "default" {
             c.ent_coef = MASS_ENT_COEF;
         }
         let o = &self.ppo;
@@ -164,8 +188,10 @@ impl Recipe {
             gamma,
             gae_lambda,
             clip_coef,
-            hidden
+            hidden,
+            anneal_lr
         );
+        c.budget = self.budget.clone();
         c.validate()?;
         Ok(c)
     }
@@ -174,6 +200,15 @@ impl Recipe {
     pub fn validate(&self) -> Result<(), Error> {
         self.task_config()?;
         self.ppo_config()?;
+        if self.budget.is_some() && self.cost != CostVariant::None {
+            return Err(Error::invalid(
+                "cost",
+                format!(
+                    "is {}, but a budget takes the place of the physical cost in the reward: use none",
+                    self.cost.name()
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -194,7 +229,32 @@ impl Recipe {
         if self.preset != "default" {
             c += &format!(" --preset {}", self.preset);
         }
+        if let Some(o) = self.observation {
+            c += &format!(" --observation {}", o.name());
+        }
+        if let Some(d) = self.drive {
+            c += &format!(" --drive {}", d.name());
+        }
+        if let Some(b) = &self.budget {
+            c += &format!(" --budget {}", b.joules);
+            if b.energy != EnergyKind::Pushing {
+                c += &format!(" --budget-cost {}", b.energy.name());
+            }
+            let d = BudgetConfig::new(b.joules, b.energy);
+            if (b.kp, b.ki, b.kd) != (d.kp, d.ki, d.kd) {
+                c += &format!(" --budget-gains {},{},{}", b.kp, b.ki, b.kd);
+            }
+            if let Some(s) = b.start_joules {
+                c += &format!(" --budget-from {s} --budget-anneal {}", b.anneal_fraction);
+            }
+            if b.shape_cost {
+                c += " --budget-shape";
+            }
+        }
         let o = &self.ppo;
+        if o.anneal_lr == Some(false) {
+            c += " --no-anneal-lr";
+        }
         let mut flag = |name: &str, v: Option<String>| {
             if let Some(v) = v {
                 c += &format!(" --{name} {v}");
@@ -218,6 +278,7 @@ impl Recipe {
 
     /// A trainer of this recipe, over fresh envs.
     pub fn trainer(&self) -> Result<Trainer<Env>, Error> {
+        self.validate()?;
         let (task, ppo) = (self.task_config()?, self.ppo_config()?);
         let envs =
             (0..ppo.num_envs).map(|_| Env::new(task.clone(), self.cost)).collect::<Result<Vec<_>, _>>()?;

@@ -9,7 +9,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pushwork::eval::{evaluate_file, EvalOptions};
 use pushwork::io::fs::write_atomically;
 use pushwork::io::PolicyFile;
+use pushwork::rl::ppo::BudgetConfig;
 use pushwork::rl::ppo::UpdateStats;
+use pushwork::sim::DriveModel;
+use pushwork::task::Edits;
+use pushwork::task::{EnergyKind, ObservationFrame};
 use pushwork::train::{PpoOverrides, Recipe, START_NOISE};
 use pushwork::{CostVariant, Error};
 use serde_json::json;
@@ -31,9 +35,10 @@ struct TrainArgs {
     /// Task: friction or mass.
     #[arg(long)]
     task: String,
-    /// Cost variant: none, pushing-running, pushing-fixed, robot-running, exact-running.
-    #[arg(long, default_value = "pushing-running")]
-    cost: String,
+    /// Cost variant: none, pushing-running, pushing-fixed, robot-running, exact-running (default:
+    /// pushing-running; none with --budget).
+    #[arg(long)]
+    cost: Option<String>,
     /// Seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -87,13 +92,69 @@ struct TrainArgs {
     /// ones further turns of the scene).
     #[arg(long)]
     configuration: Option<usize>,
+    /// An energy budget (J): train the no-cost reward subject to a mean episode energy of at most
+    /// this (PPO-Lagrangian, PID multiplier).
+    #[arg(long)]
+    budget: Option<f64>,
+    /// The energy the budget counts: pushing, exact or robot.
+    #[arg(long, default_value = "pushing")]
+    budget_cost: String,
+    /// The multiplier's PID gains, kp,ki,kd (default 0.1,0.02,0.05).
+    #[arg(long, value_delimiter = ',')]
+    budget_gains: Option<Vec<f64>>,
+    /// A budget curriculum: start at this many joules and fall to --budget.
+    #[arg(long)]
+    budget_from: Option<f64>,
+    /// The fraction of training over which the curriculum falls (default 0.6).
+    #[arg(long)]
+    budget_anneal: Option<f64>,
+    /// Shape the learner's cost with the potential of the energy still needed to finish.
+    #[arg(long)]
+    budget_shape: bool,
+    /// The largest the multiplier may grow (default 100).
+    #[arg(long)]
+    budget_max: Option<f64>,
+    /// Keep the learning rate constant (no annealing).
+    #[arg(long)]
+    no_anneal_lr: bool,
+    /// Observation frame: world (the paper's) or robot.
+    #[arg(long)]
+    observation: Option<String>,
+    /// Robot drive: fetch (torque- and power-limited wheels) or servo (holds its speed).
+    #[arg(long)]
+    drive: Option<String>,
 }
 
 impl TrainArgs {
     fn recipe(&self) -> Result<Recipe, Error> {
+        let default_cost = if self.budget.is_some() { "none" } else { "pushing-running" };
+        let budget = match self.budget {
+            Some(j) => {
+                let mut b = BudgetConfig::new(j, EnergyKind::parse(&self.budget_cost)?);
+                b.shape_cost = self.budget_shape;
+                b.start_joules = self.budget_from;
+                if let Some(f) = self.budget_anneal {
+                    b.anneal_fraction = f;
+                }
+                if let Some(m) = self.budget_max {
+                    b.max_multiplier = m;
+                }
+                if let Some(g) = &self.budget_gains {
+                    if g.len() != 3 {
+                        return Err(pushwork::Error::invalid(
+                            "budget-gains",
+                            "must be three numbers: kp,ki,kd",
+                        ));
+                    }
+                    (b.kp, b.ki, b.kd) = (g[0], g[1], g[2]);
+                }
+                Some(b)
+            }
+            None => None,
+        };
         let recipe = Recipe {
             task: self.task.clone(),
-            cost: CostVariant::parse(&self.cost)?,
+            cost: CostVariant::parse(self.cost.as_deref().unwrap_or(default_cost))?,
             seed: self.seed,
             steps: self.steps,
             preset: self.preset.clone(),
@@ -111,7 +172,11 @@ impl TrainArgs {
                 gae_lambda: self.gae_lambda,
                 clip_coef: self.clip,
                 hidden: self.hidden.clone(),
+                anneal_lr: self.no_anneal_lr.then_some(false),
             },
+            budget,
+            observation: self.observation.as_deref().map(ObservationFrame::parse).transpose()?,
+            drive: self.drive.as_deref().map(DriveModel::parse).transpose()?,
             threads: self.threads,
         };
         recipe.validate()?;
@@ -164,6 +229,24 @@ enum Command {
         /// Include the trajectories (with --json).
         #[arg(long)]
         trajectories: bool,
+        /// Report the share of episodes within this energy budget (J; default: a budget policy's own).
+        #[arg(long)]
+        budget: Option<f64>,
+        /// The energy the budget counts: pushing, exact or robot.
+        #[arg(long, default_value = "pushing")]
+        budget_cost: String,
+        /// mu below the band line, in place of the task's.
+        #[arg(long)]
+        mu_below: Option<f64>,
+        /// mu above the band line, in place of the task's.
+        #[arg(long)]
+        mu_above: Option<f64>,
+        /// Box masses in kg, comma-separated in config order (e.g. 200,10).
+        #[arg(long, value_delimiter = ',')]
+        masses: Option<Vec<f64>>,
+        /// The robot's drive: fetch or servo, in place of the policy's.
+        #[arg(long)]
+        drive: Option<String>,
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
@@ -203,10 +286,32 @@ pub fn main() -> i32 {
             let budget = if quick { pushwork::grid::Budget::quick() } else { pushwork::grid::Budget::full() };
             pushwork::grid::reproduce(&budget, &out, quiet).map(|path| println!("wrote {}", path.display()))
         }
-        Command::Eval { policy, episodes, seed, start_noise, trajectories, json } => {
-            let opts = EvalOptions { episodes, seed, start_noise, trajectories };
+        Command::Eval {
+            policy,
+            episodes,
+            seed,
+            start_noise,
+            trajectories,
+            budget,
+            budget_cost,
+            mu_below,
+            mu_above,
+            masses,
+            drive,
+            json,
+        } => (|| {
+            let kind = EnergyKind::parse(&budget_cost)?;
+            let drive = drive.as_deref().map(DriveModel::parse).transpose()?;
+            let opts = EvalOptions {
+                episodes,
+                seed,
+                start_noise,
+                trajectories,
+                budget: budget.map(|b| (b, kind)),
+                edits: Edits { mu_below, mu_above, masses, drive, ..Default::default() },
+            };
             eval_command(&policy, &opts, json)
-        }
+        })(),
     };
     match result {
         Ok(()) => 0,
@@ -217,11 +322,11 @@ pub fn main() -> i32 {
     }
 }
 
-const CSV_HEADER: &str = "update,global_step,episodes,success_rate,success_energy,success_exact_work,mean_return,pg_loss,v_loss,entropy,approx_kl,clipfrac,explained_variance,learning_rate";
+const CSV_HEADER: &str = "update,global_step,episodes,success_rate,success_energy,success_exact_work,mean_return,pg_loss,v_loss,entropy,approx_kl,clipfrac,explained_variance,learning_rate,lagrange_multiplier,episode_energy,cost_v_loss";
 
 fn csv_row(s: &UpdateStats) -> String {
     format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         s.update,
         s.global_step,
         s.episodes,
@@ -235,7 +340,10 @@ fn csv_row(s: &UpdateStats) -> String {
         s.approx_kl,
         s.clipfrac,
         s.explained_variance,
-        s.learning_rate
+        s.learning_rate,
+        s.lagrange_multiplier,
+        s.episode_energy,
+        s.cost_v_loss
     )
 }
 
@@ -299,8 +407,20 @@ fn eval_command(path: &Path, opts: &EvalOptions, as_json: bool) -> Result<(), Er
         println!("{text}");
         return Ok(());
     }
-    println!("{}: {} episodes, success {:.2}, mean energy of successes {:.1} J (exact work {:.1} J, robot {:.1} J), mean return {:.1}",
-        report.task, report.episodes, report.success_rate, report.mean_energy, report.mean_exact_work, report.mean_robot_energy, report.mean_return);
+    println!("{}: {} episodes, success {:.2}, mean energy of successes {:.1} J (exact work {:.1} J, robot {:.1} J), mean return {:.1}, mean steps {:.1}",
+        report.task, report.episodes, report.success_rate, report.mean_energy, report.mean_exact_work, report.mean_robot_energy, report.mean_return, report.mean_steps);
+    println!(
+        "energy over every episode: mean {:.1} J, 90th percentile {:.1} J",
+        report.mean_energy_all, report.energy_p90
+    );
+    if let Some(kind) = report.budget_energy {
+        println!(
+            "within the budget of {:.1} J ({} energy): {:.2} of episodes",
+            report.budget,
+            kind.name(),
+            report.within_budget
+        );
+    }
     if !report.alpha.is_empty() {
         println!(
             "alpha(tau): median {:.3}, per episode {:?}",

@@ -5,6 +5,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::math::check_range;
+use crate::rl::ppo::lagrangian::BudgetConfig;
+
+/// Most samples one rollout may hold (num_envs x num_steps): sizes are checked before anything is
+/// allocated.
+pub const MAX_BATCH: usize = 1 << 20;
 
 /// PPO's hyperparameters. `validate` derives nothing silently: impossible combinations are errors.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -53,6 +58,10 @@ pub struct PpoConfig {
     pub normalize_obs: bool,
     /// Scale rewards by the running std of discounted returns, as CleanRL's wrapper (default: true).
     pub normalize_rewards: bool,
+    /// An energy budget: maximise the return subject to a mean episode energy of at most the
+    /// budget, by PPO-Lagrangian with a PID multiplier (default: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget: Option<BudgetConfig>,
     /// Threads for rollouts and gradients, 0 for all cores (default: 0; native only). Results do
     /// not depend on it, so it is not saved.
     #[serde(skip)]
@@ -83,6 +92,7 @@ impl Default for PpoConfig {
             hidden: vec![64, 64],
             normalize_obs: true,
             normalize_rewards: true,
+            budget: None,
             threads: 0,
         }
     }
@@ -143,6 +153,15 @@ impl PpoConfig {
         };
         int("num_envs", self.num_envs, 1, 1024)?;
         int("num_steps", self.num_steps, 1, 100_000)?;
+        if self.batch_size() > MAX_BATCH {
+            return Err(Error::invalid(
+                "num_steps",
+                format!(
+                    "num_envs x num_steps is {}, above the {MAX_BATCH} samples a batch may hold",
+                    self.batch_size()
+                ),
+            ));
+        }
         int("minibatch_size", self.minibatch_size, 1, self.batch_size())?;
         int("update_epochs", self.update_epochs, 1, 1000)?;
         int("threads", self.threads, 0, 1024)?;
@@ -165,6 +184,9 @@ impl PpoConfig {
         if self.hidden.is_empty() || self.hidden.len() > 8 || self.hidden.iter().any(|&h| h == 0 || h > 1024)
         {
             return Err(Error::invalid("hidden", "must list 1 to 8 widths of 1 to 1024"));
+        }
+        if let Some(b) = &self.budget {
+            b.validate()?;
         }
         Ok(())
     }

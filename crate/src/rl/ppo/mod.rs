@@ -4,10 +4,12 @@
 
 pub mod config;
 pub mod gae;
+pub mod lagrangian;
 pub mod loss;
 pub mod trainer;
 
 pub use self::config::PpoConfig;
 pub use self::gae::{gae, Trajectory};
+pub use self::lagrangian::{BudgetConfig, Multiplier};
 pub use self::loss::{explained_variance, sample_loss, SampleInput, SampleLoss};
 pub use self::trainer::{Trainer, TrainerState, UpdateStats};

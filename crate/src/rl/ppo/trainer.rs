@@ -9,14 +9,15 @@
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use crate::env::{Environment, EpisodeSummary};
+use crate::env::{Environment, EpisodeSummary, Transition};
 use crate::error::Error;
 use crate::math::{uniform, SeededRng};
-use crate::rl::nn::{Adam, Tape};
+use crate::rl::nn::{Adam, Mlp, Tape};
 use crate::rl::parallel::{map_chunks, run_each};
 use crate::rl::policy::{Policy, PolicyScratch};
 use crate::rl::ppo::config::PpoConfig;
 use crate::rl::ppo::gae::{gae, Trajectory};
+use crate::rl::ppo::lagrangian::{BudgetConfig, Multiplier};
 use crate::rl::ppo::loss::{explained_variance, sample_loss_into, LossBuffers, SampleInput};
 use crate::rl::stats::RunningMeanStd;
 
@@ -55,6 +56,16 @@ pub struct UpdateStats {
     pub success_energy: f64,
     /// Mean exact friction work of the successful ones (NaN if none).
     pub success_exact_work: f64,
+    /// Under an energy budget: the multiplier lambda after this update (0 otherwise).
+    #[serde(default)]
+    pub lagrange_multiplier: f64,
+    /// Under an energy budget: the mean energy the budget counts over the episodes that ended in
+    /// this rollout, failures included (J; NaN if none ended or without a budget).
+    #[serde(default)]
+    pub episode_energy: f64,
+    /// Under an energy budget: the cost critic's loss.
+    #[serde(default)]
+    pub cost_v_loss: f32,
 }
 
 /// Per-env rollout state and storage (env-major, so that envs roll out independently).
@@ -76,8 +87,22 @@ struct Worker<E> {
     returns_seen: Vec<f32>,
     finished: Vec<EpisodeSummary>,
     last_value: f32,
+    /// Under a budget: each step's cost (its energy over the budget), the cost critic's values,
+    /// its bootstrap on truncation, and its value after the rollout.
+    costs: Vec<f32>,
+    cost_values: Vec<f32>,
+    cost_bootstrap: Vec<f32>,
+    last_cost_value: f32,
     scratch: PolicyScratch,
     xbuf: Vec<f32>,
+    cost_bufs: [Vec<f32>; 2],
+}
+
+/// The cost side of a rollout under a budget: the cost critic and the budget.
+#[derive(Clone, Copy)]
+struct CostSide<'a> {
+    critic: &'a Mlp,
+    budget: &'a BudgetConfig,
 }
 
 impl<E: Environment> Worker<E> {
@@ -100,14 +125,35 @@ impl<E: Environment> Worker<E> {
             returns_seen: vec![0.0; t],
             finished: Vec::new(),
             last_value: 0.0,
+            costs: vec![0.0; t],
+            cost_values: vec![0.0; t],
+            cost_bootstrap: vec![0.0; t],
+            last_cost_value: 0.0,
             scratch: PolicyScratch::default(),
             xbuf: vec![0.0; o],
+            cost_bufs: [Vec::new(), Vec::new()],
         }
+    }
+
+    /// The cost critic's value of the env's current observation (normalised as the policy
+    /// normalises it).
+    fn cost_value(&mut self, policy: &Policy, side: CostSide<'_>) -> f32 {
+        policy.normalise(self.env.observation(), &mut self.xbuf);
+        let mut v = [0.0f32];
+        side.critic.forward_one(&self.xbuf, &mut v, &mut self.cost_bufs);
+        v[0]
     }
 
     /// Steps the env `t` times with actions sampled from `policy`, recording everything the
     /// update needs; rewards are divided by `ret_std` (reward scaling).
-    fn rollout(&mut self, policy: &Policy, t: usize, gamma: f64, ret_std: f64) -> Result<(), Error> {
+    fn rollout(
+        &mut self,
+        policy: &Policy,
+        cost: Option<CostSide<'_>>,
+        t: usize,
+        gamma: f64,
+        ret_std: f64,
+    ) -> Result<(), Error> {
         let (o, a) = (policy.observation_size(), policy.action_count());
         self.finished.clear();
         for step in 0..t {
@@ -131,17 +177,36 @@ impl<E: Environment> Worker<E> {
             self.logp[step] = libm::logf(probs[action].max(1e-30));
             self.actions[step] = action as u32;
             self.values[step] = value;
-            let (r, term, trunc) = self.env.step_env(action)?;
+            if let Some(side) = cost {
+                let mut v = [0.0f32];
+                side.critic.forward_one(&self.obs[step * o..(step + 1) * o], &mut v, &mut self.cost_bufs);
+                self.cost_values[step] = v[0];
+            }
+            let phi0 = match cost {
+                Some(side) if side.budget.shape_cost => self.env.energy_to_go(),
+                _ => 0.0,
+            };
+            let Transition { reward: r, energy, terminated: term, truncated: trunc } =
+                self.env.step_env(action)?;
+            if let Some(side) = cost {
+                let g = side.budget.cost_gamma.unwrap_or(gamma);
+                let shaped = if side.budget.shape_cost { g * self.env.energy_to_go() - phi0 } else { 0.0 };
+                self.costs[step] = ((energy.of(side.budget.energy) + shaped) / side.budget.joules) as f32;
+            }
             self.discounted = self.discounted * gamma + r;
             self.returns_seen[step] = self.discounted as f32;
             self.rewards[step] = (r / ret_std) as f32;
             self.terminated[step] = term;
             self.truncated[step] = trunc;
             self.bootstrap[step] = 0.0;
+            self.cost_bootstrap[step] = 0.0;
             if term || trunc {
                 if trunc {
                     let (v, _) = policy.evaluate(self.env.observation(), &mut self.scratch);
                     self.bootstrap[step] = v;
+                    if let Some(side) = cost {
+                        self.cost_bootstrap[step] = self.cost_value(policy, side);
+                    }
                 }
                 self.finished.push(self.env.summary());
                 self.discounted = 0.0;
@@ -151,6 +216,9 @@ impl<E: Environment> Worker<E> {
         }
         let (v, _) = policy.evaluate(self.env.observation(), &mut self.scratch);
         self.last_value = v;
+        if let Some(side) = cost {
+            self.last_cost_value = self.cost_value(policy, side);
+        }
         Ok(())
     }
 
@@ -162,6 +230,17 @@ impl<E: Environment> Worker<E> {
             truncated: &self.truncated,
             bootstrap: &self.bootstrap,
             last_value: self.last_value,
+        }
+    }
+
+    fn cost_trajectory(&self) -> Trajectory<'_> {
+        Trajectory {
+            rewards: &self.costs,
+            values: &self.cost_values,
+            terminated: &self.terminated,
+            truncated: &self.truncated,
+            bootstrap: &self.cost_bootstrap,
+            last_value: self.last_cost_value,
         }
     }
 }
@@ -190,6 +269,20 @@ pub struct TrainerState {
     pub global_step: u64,
     /// Seed of the trainer's own generator, advanced per update.
     pub seed: u64,
+    /// Under an energy budget: the cost critic, its Adam state, and the multiplier.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub constraint: Option<ConstraintState>,
+}
+
+/// What a trainer under an energy budget keeps beyond PPO's state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ConstraintState {
+    /// Observation to discounted cost (energy over the budget).
+    pub cost_critic: Mlp,
+    /// Adam state of the cost critic.
+    pub adam_cost: Adam,
+    /// The Lagrange multiplier and its PID controller.
+    pub multiplier: Multiplier,
 }
 
 /// The PPO trainer over N environments of type E.
@@ -211,6 +304,9 @@ struct Batch {
     values: Vec<f32>,
     adv: Vec<f32>,
     returns: Vec<f32>,
+    cost_values: Vec<f32>,
+    cost_adv: Vec<f32>,
+    cost_returns: Vec<f32>,
     order: Vec<usize>,
 }
 
@@ -228,6 +324,17 @@ impl<E: Environment> Trainer<E> {
         let actions = envs[0].action_count();
         let mut rng = SeededRng::seed_from_u64(seed);
         let policy = Policy::new(obs, actions, &config.hidden, &mut rng);
+        let constraint = config.budget.as_ref().map(|_| {
+            let mut sizes = vec![obs];
+            sizes.extend_from_slice(&config.hidden);
+            sizes.push(1);
+            let cost_critic = Mlp::orthogonal(&sizes, 1.0, &mut rng);
+            ConstraintState {
+                adam_cost: Adam::new(cost_critic.params.len()),
+                cost_critic,
+                multiplier: Multiplier::default(),
+            }
+        });
         let state = TrainerState {
             adam_actor: Adam::new(policy.actor.params.len()),
             adam_critic: Adam::new(policy.critic.params.len()),
@@ -239,6 +346,7 @@ impl<E: Environment> Trainer<E> {
             updates: 0,
             global_step: 0,
             seed,
+            constraint,
         };
         Self::from_state(envs, state)
     }
@@ -247,6 +355,28 @@ impl<E: Environment> Trainer<E> {
     pub fn from_state(envs: Vec<E>, state: TrainerState) -> Result<Self, Error> {
         state.config.validate()?;
         state.policy.validate()?;
+        state.adam_actor.validate("adam_actor", state.policy.actor.params.len())?;
+        state.adam_critic.validate("adam_critic", state.policy.critic.params.len())?;
+        match (&state.config.budget, &state.constraint) {
+            (None, None) => {}
+            (Some(_), Some(c)) => {
+                c.cost_critic.validate("cost_critic")?;
+                if c.cost_critic.inputs() != state.policy.observation_size() || c.cost_critic.outputs() != 1 {
+                    return Err(Error::invalid(
+                        "cost_critic",
+                        "must take the policy's input and give one value",
+                    ));
+                }
+                c.adam_cost.validate("adam_cost", c.cost_critic.params.len())?;
+                c.multiplier.validate()?;
+            }
+            _ => {
+                return Err(Error::invalid(
+                    "constraint",
+                    "a budget needs its cost critic and multiplier, and only then",
+                ))
+            }
+        }
         let cfg = &state.config;
         if envs.len() != cfg.num_envs {
             return Err(Error::Length { what: "envs", got: envs.len(), expected: cfg.num_envs });
@@ -313,8 +443,12 @@ impl<E: Environment> Trainer<E> {
         let cfg = self.state.config.clone();
         let ret_std = self.freeze_normalisation();
         let policy = &self.state.policy;
+        let cost = match (&cfg.budget, &self.state.constraint) {
+            (Some(budget), Some(c)) => Some(CostSide { critic: &c.cost_critic, budget }),
+            _ => None,
+        };
         let (t, gamma) = (cfg.num_steps, cfg.gamma as f64);
-        run_each(&mut self.workers, cfg.threads, |w| w.rollout(policy, t, gamma, ret_std))?;
+        run_each(&mut self.workers, cfg.threads, |w| w.rollout(policy, cost, t, gamma, ret_std))?;
         // Statistics after the rollout, in env order.
         if cfg.normalize_obs {
             for w in &self.workers {
@@ -359,8 +493,14 @@ impl<E: Environment> Trainer<E> {
         b.logp.clear();
         b.probs.clear();
         b.values.clear();
+        b.cost_values.clear();
         b.adv.resize(n, 0.0);
         b.returns.resize(n, 0.0);
+        let budget = cfg.budget.is_some();
+        if budget {
+            b.cost_adv.resize(n, 0.0);
+            b.cost_returns.resize(n, 0.0);
+        }
         for (i, w) in self.workers.iter().enumerate() {
             b.obs.extend_from_slice(&w.obs);
             b.actions.extend_from_slice(&w.actions);
@@ -371,6 +511,19 @@ impl<E: Environment> Trainer<E> {
             gae(&w.trajectory(), cfg.gamma, cfg.gae_lambda, adv);
             for (k, (a, v)) in adv.iter().zip(&w.values).enumerate() {
                 b.returns[i * t + k] = a + v;
+            }
+            if let Some(bc) = &cfg.budget {
+                b.cost_values.extend_from_slice(&w.cost_values);
+                let adv = &mut b.cost_adv[i * t..(i + 1) * t];
+                gae(
+                    &w.cost_trajectory(),
+                    bc.cost_gamma.unwrap_or(cfg.gamma as f64) as f32,
+                    cfg.gae_lambda,
+                    adv,
+                );
+                for (k, (a, v)) in adv.iter().zip(&w.cost_values).enumerate() {
+                    b.cost_returns[i * t + k] = a + v;
+                }
             }
         }
     }
@@ -383,7 +536,19 @@ impl<E: Environment> Trainer<E> {
         }
         self.collected = false;
         let cfg = self.state.config.clone();
+        // The multiplier first (OmniSafe's order), from the episodes that ended in the rollout.
+        let mut episode_energy = f64::NAN;
+        if let (Some(budget), Some(c)) = (&cfg.budget, &mut self.state.constraint) {
+            episode_energy =
+                mean(self.workers.iter().flat_map(|w| w.finished.iter()).map(|e| e.energy(budget.energy)));
+            if episode_energy.is_finite() {
+                let progress = self.state.global_step as f64 / cfg.total_steps as f64;
+                c.multiplier.update(budget, episode_energy / budget.joules_at(progress));
+            }
+        }
         let mut stats = self.optimise(&cfg)?;
+        stats.episode_energy = episode_energy;
+        stats.lagrange_multiplier = self.state.constraint.as_ref().map_or(0.0, |c| c.multiplier.lambda);
         self.state.updates += 1;
         self.state.global_step += cfg.batch_size() as u64;
         stats.update = self.state.updates;
@@ -409,7 +574,7 @@ impl<E: Environment> Trainer<E> {
         b.order.extend(0..n);
         let mb = cfg.minibatch_size;
         let mut sums = LossSums::default();
-        let mut grads = Gradients::new(&self.state.policy);
+        let mut grads = Gradients::new(&self.state);
         let mut epochs = 0;
         let mut epoch_kl = 0.0f64;
         for _ in 0..cfg.update_epochs {
@@ -452,6 +617,7 @@ impl<E: Environment> Trainer<E> {
             kl_coef: self.state.kl_coef,
             epochs,
             explained_variance: explained_variance(&b.values, &b.returns),
+            cost_v_loss: (sums.cost_v / c) as f32,
             ..UpdateStats::default()
         };
         if !(stats.pg_loss.is_finite() && stats.v_loss.is_finite()) {
@@ -479,22 +645,33 @@ struct LossSums {
     entropy: f64,
     approx_kl: f64,
     clipfrac: f64,
+    cost_v: f64,
     count: usize,
 }
 
-/// Gradient buffers of both networks, allocated once per update.
+/// Gradient buffers of the networks, allocated once per update.
 struct Gradients {
     actor: Vec<f32>,
     critic: Vec<f32>,
+    cost: Vec<f32>,
 }
 
 impl Gradients {
-    fn new(policy: &Policy) -> Self {
+    fn new(state: &TrainerState) -> Self {
         Gradients {
-            actor: vec![0.0; policy.actor.params.len()],
-            critic: vec![0.0; policy.critic.params.len()],
+            actor: vec![0.0; state.policy.actor.params.len()],
+            critic: vec![0.0; state.policy.critic.params.len()],
+            cost: vec![0.0; state.constraint.as_ref().map_or(0, |c| c.cost_critic.params.len())],
         }
     }
+}
+
+/// The mean and the standard deviation (n - 1) of `xs` over `idx`, in f64.
+fn moments(xs: &[f32], idx: &[usize]) -> (f64, f64) {
+    let n = idx.len() as f64;
+    let mean = idx.iter().map(|&i| xs[i] as f64).sum::<f64>() / n;
+    let var = idx.iter().map(|&i| (xs[i] as f64 - mean).powi(2)).sum::<f64>();
+    (mean, libm::sqrt(var / (n - 1.0).max(1.0)))
 }
 
 /// One minibatch: normalises its advantages, sums the chunks' gradients in chunk order, clips the
@@ -510,27 +687,27 @@ fn minibatch_step(
 ) -> (f64, usize) {
     let cfg = &state.config;
     let mb = idx.len();
-    // Advantage normalisation over the minibatch.
-    let (mut am, mut av) = (0.0f64, 0.0f64);
-    for &i in idx {
-        am += b.adv[i] as f64;
-    }
-    am /= mb as f64;
-    for &i in idx {
-        av += (b.adv[i] as f64 - am).powi(2);
-    }
-    let astd = libm::sqrt(av / (mb as f64 - 1.0).max(1.0)) + 1e-8;
+    // Advantage normalisation over the minibatch, of the cost advantage too: reward and energy
+    // have unrelated scales (rewards are also divided by the std of returns), so the multiplier
+    // weighs standardised advantages against each other (lambda = 1: equal weight).
+    let (am, astd) = moments(&b.adv, idx);
+    let cost = state.constraint.as_ref().map(|c| {
+        let (mean, std) = moments(&b.cost_adv, idx);
+        CostTerm { critic: &c.cost_critic, multiplier: &c.multiplier, adv_mean: mean, adv_std: std + 1e-8 }
+    });
     let ctx = ChunkContext {
         policy: &state.policy,
         batch: b,
         cfg,
         kl_coef: state.kl_coef,
         adv_mean: am,
-        adv_std: astd,
+        adv_std: astd + 1e-8,
         minibatch: mb,
+        cost,
     };
     grads.actor.iter_mut().for_each(|g| *g = 0.0);
     grads.critic.iter_mut().for_each(|g| *g = 0.0);
+    grads.cost.iter_mut().for_each(|g| *g = 0.0);
     let chunks: Vec<&[usize]> = idx.chunks(CHUNK).collect();
     let results = map_chunks(&chunks, cfg.threads, |chunk| ctx.gradients(chunk));
     let (mut kl, mut samples) = (0.0, 0);
@@ -541,6 +718,10 @@ fn minibatch_step(
         for (g, x) in grads.critic.iter_mut().zip(&r.grad_critic) {
             *g += x;
         }
+        for (g, x) in grads.cost.iter_mut().zip(&r.grad_cost) {
+            *g += x;
+        }
+        sums.cost_v += r.cost_v_loss;
         sums.pg += r.pg_loss;
         sums.v += r.v_loss;
         sums.entropy += r.entropy;
@@ -559,7 +740,25 @@ fn minibatch_step(
     }
     state.adam_actor.step(&mut state.policy.actor.params, &grads.actor, lr);
     state.adam_critic.step(&mut state.policy.critic.params, &grads.critic, lr);
+    if let Some(c) = &mut state.constraint {
+        // The cost critic is a network of its own: its gradient is clipped on its own.
+        let sq: f64 = grads.cost.iter().map(|g| (*g as f64) * (*g as f64)).sum();
+        let norm_c = libm::sqrt(sq) as f32;
+        if norm_c > cfg.max_grad_norm && norm_c > 0.0 {
+            let k = cfg.max_grad_norm / (norm_c + 1e-6);
+            grads.cost.iter_mut().for_each(|g| *g *= k);
+        }
+        c.adam_cost.step(&mut c.cost_critic.params, &grads.cost, lr);
+    }
     (kl, samples)
+}
+
+/// The cost side of a minibatch under a budget.
+struct CostTerm<'a> {
+    critic: &'a Mlp,
+    multiplier: &'a Multiplier,
+    adv_mean: f64,
+    adv_std: f64,
 }
 
 /// What the gradient of a chunk of a minibatch reads.
@@ -571,12 +770,15 @@ struct ChunkContext<'a> {
     adv_mean: f64,
     adv_std: f64,
     minibatch: usize,
+    cost: Option<CostTerm<'a>>,
 }
 
 /// The gradients and loss terms of one chunk.
 struct ChunkResult {
     grad_actor: Vec<f32>,
     grad_critic: Vec<f32>,
+    grad_cost: Vec<f32>,
+    cost_v_loss: f64,
     pg_loss: f64,
     v_loss: f64,
     entropy: f64,
@@ -587,11 +789,17 @@ struct ChunkResult {
 }
 
 impl ChunkContext<'_> {
-    fn advantage(&self, x: f32) -> f32 {
-        if self.cfg.norm_adv {
-            ((x as f64 - self.adv_mean) / self.adv_std) as f32
-        } else {
-            x
+    /// The advantage the policy loss of sample `i` uses: the reward's (normalised), or under a
+    /// budget the constrained problem's `(A_r - lambda A_c) / (1 + lambda)`.
+    fn advantage(&self, i: usize) -> f32 {
+        let x = self.batch.adv[i];
+        let a_r = if self.cfg.norm_adv { ((x as f64 - self.adv_mean) / self.adv_std) as f32 } else { x };
+        match &self.cost {
+            Some(c) => {
+                let a_c = (self.batch.cost_adv[i] as f64 - c.adv_mean) / c.adv_std;
+                c.multiplier.advantage(a_r, a_c as f32)
+            }
+            None => a_r,
         }
     }
 
@@ -613,6 +821,8 @@ impl ChunkContext<'_> {
         let mut r = ChunkResult {
             grad_actor: vec![0.0; policy.actor.params.len()],
             grad_critic: vec![0.0; policy.critic.params.len()],
+            grad_cost: vec![],
+            cost_v_loss: 0.0,
             pg_loss: 0.0,
             v_loss: 0.0,
             entropy: 0.0,
@@ -632,7 +842,7 @@ impl ChunkContext<'_> {
                 old_logp: b.logp[i],
                 old_probs: &b.probs[i * a..(i + 1) * a],
                 old_value: b.values[i],
-                advantage: self.advantage(b.adv[i]),
+                advantage: self.advantage(i),
                 ret: b.returns[i],
             };
             let s = sample_loss_into(&input, self.cfg, self.kl_coef, &mut buffers, d);
@@ -647,6 +857,19 @@ impl ChunkContext<'_> {
         }
         policy.actor.backward(&mut tape_a, &d_logits, &mut r.grad_actor);
         policy.critic.backward(&mut tape_c, &d_values, &mut r.grad_critic);
+        if let Some(c) = &self.cost {
+            // The cost critic regresses the cost returns (half squared error, vf_coef).
+            let mut tape = Tape::default();
+            let values = c.critic.forward(&x, k, &mut tape).to_vec();
+            let mut d = vec![0.0f32; k];
+            for (j, &i) in chunk.iter().enumerate() {
+                let err = values[j] - b.cost_returns[i];
+                r.cost_v_loss += 0.5 * (err * err) as f64;
+                d[j] = self.cfg.vf_coef * err * inv;
+            }
+            r.grad_cost = vec![0.0; c.critic.params.len()];
+            c.critic.backward(&mut tape, &d, &mut r.grad_cost);
+        }
         r
     }
 }

@@ -1,0 +1,152 @@
+//! `Trainer` in JS: the project's training recipe, run in the page (single-threaded).
+
+use serde::Serialize;
+use serde_json::Value;
+use wasm_bindgen::prelude::*;
+
+use crate::env::Env;
+use crate::rl::ppo::{Trainer, UpdateStats};
+use crate::train::{Checkpoint, Progress, Recipe};
+use crate::web::convert::{bad, from_json_value, integer, js, json_of, string, to_js};
+use crate::web::policy::JsPolicy;
+
+/// Most updates one `Trainer.run` call may run (about a second each on the friction task), so
+/// that a call cannot freeze the page for long.
+pub const MAX_UPDATES_PER_RUN: u32 = 64;
+/// Most environment steps a trainer in the page may train for.
+pub const MAX_TRAIN_STEPS: u64 = 50_000_000;
+
+/// What `Trainer.run` returns: where the training is, and the episodes of the updates it ran.
+#[derive(Serialize)]
+struct RunProgress {
+    steps: u64,
+    total_steps: u64,
+    updates: u64,
+    done: bool,
+    episodes: usize,
+    success_rate: f64,
+    success_energy: f64,
+    /// Under a budget: the multiplier and the mean episode energy of the last update.
+    lagrange_multiplier: f64,
+    episode_energy: f64,
+    /// The last update's diagnostics.
+    last: UpdateStats,
+}
+
+/// PPO training in the page.
+#[wasm_bindgen(js_name = Trainer)]
+pub struct JsTrainer {
+    trainer: Trainer<Env>,
+    recipe: Recipe,
+}
+
+#[wasm_bindgen(js_class = Trainer)]
+impl JsTrainer {
+    /// `new Trainer(recipe)`: the recipe in camelCase (`{ task, cost, seed, steps, preset,
+    /// configuration, startNoise, shaping, observation, drive, ppo: { numEnvs, learningRate, ... },
+    /// budget }`), every field optional; `budget` is an object `{ joules, energy, ... }` or a
+    /// number of joules. Defaults: the project's recipe (`pushwork train`).
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "Recipe | undefined")] options: JsValue,
+    ) -> Result<JsTrainer, JsError> {
+        let mut v = if options.is_undefined() || options.is_null() {
+            Value::Object(Default::default())
+        } else if options.is_object() {
+            json_of(&options, "", 0)?
+        } else {
+            return Err(bad("trainer options", "must be an object"));
+        };
+        // A budget given as a number of joules.
+        if let Some(b) = v.get_mut("budget") {
+            if let Some(j) = b.as_f64() {
+                *b = serde_json::json!({ "joules": j });
+            }
+        }
+        let mut recipe: Recipe = from_json_value(v, "trainer options")?;
+        if recipe.steps > MAX_TRAIN_STEPS {
+            return Err(bad(
+                "trainer options",
+                format!("steps: at most {MAX_TRAIN_STEPS} in the page, not {}", recipe.steps),
+            ));
+        }
+        if recipe.budget.is_some() && !options_name_cost(&options) {
+            recipe.cost = crate::task::cost::CostVariant::None;
+        }
+        recipe.threads = 1;
+        let trainer = recipe.trainer().map_err(js)?;
+        Ok(JsTrainer { trainer, recipe })
+    }
+
+    /// Runs up to `updates` rollout-and-update iterations (1 to 64; fewer once training is
+    /// complete).
+    #[wasm_bindgen(unchecked_return_type = "Progress")]
+    pub fn run(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] updates: JsValue,
+    ) -> Result<JsValue, JsError> {
+        let n = integer(&updates, "updates", MAX_UPDATES_PER_RUN as f64)?;
+        if n == 0 {
+            return Err(bad("updates", "must be at least 1"));
+        }
+        let mut done = vec![];
+        for _ in 0..n {
+            if self.trainer.done() {
+                break;
+            }
+            done.push(self.trainer.update().map_err(js)?);
+        }
+        let p = Progress::of(&done);
+        let st = self.trainer.state();
+        let last = done.last().cloned().unwrap_or_default();
+        to_js(&RunProgress {
+            steps: st.global_step,
+            total_steps: st.config.total_steps,
+            updates: st.updates,
+            done: self.trainer.done(),
+            episodes: p.episodes,
+            success_rate: p.success_rate,
+            success_energy: p.success_energy,
+            lagrange_multiplier: last.lagrange_multiplier,
+            episode_energy: last.episode_energy,
+            last,
+        })
+    }
+
+    /// The current policy.
+    pub fn policy(&self) -> Result<JsPolicy, JsError> {
+        let cmd = format!("trained in the pushwork lab: {}", self.recipe.command("lab.json"));
+        Ok(JsPolicy::of(self.recipe.policy_file(&self.trainer, cmd).map_err(js)?))
+    }
+
+    /// The whole training (recipe, networks, optimiser, statistics, normalisers) as JSON text.
+    pub fn save(&self) -> Result<String, JsError> {
+        Checkpoint::of(&self.recipe, &self.trainer).to_json().map_err(js)
+    }
+
+    /// Resumes a training saved by `save`.
+    pub fn resume(
+        #[wasm_bindgen(unchecked_param_type = "string")] json: JsValue,
+    ) -> Result<JsTrainer, JsError> {
+        let text = string(&json, "saved training")?;
+        let c = Checkpoint::from_json(&text).map_err(js)?;
+        let recipe = c.recipe.clone();
+        Ok(JsTrainer { trainer: c.resume(1).map_err(js)?, recipe })
+    }
+
+    /// Environment steps done.
+    pub fn steps(&self) -> f64 {
+        self.trainer.state().global_step as f64
+    }
+
+    /// The recipe (camelCase).
+    #[wasm_bindgen(unchecked_return_type = "Recipe")]
+    pub fn recipe(&self) -> Result<JsValue, JsError> {
+        to_js(&self.recipe)
+    }
+}
+
+/// Did the options name a cost variant? (A budget without one trains the no-cost reward.)
+fn options_name_cost(options: &JsValue) -> bool {
+    options.is_object() && js_sys::Reflect::get(options, &"cost".into()).is_ok_and(|c| !c.is_undefined())
+}

@@ -1,0 +1,235 @@
+
+/** A cost variant: none, or the energy and bounds of the paper's c(t) and c(tau). */
+export type CostVariant = "none" | "pushing-running" | "pushing-fixed" | "robot-running" | "exact-running";
+/** An energy: the paper's pushing energy E(t), the exact friction work, or the robot's wheel work. */
+export type EnergyKind = "pushing" | "exact" | "robot";
+/** The robot's drive: Fetch's torque- and power-limited wheels, or an ideal velocity servo. */
+export type Drive = "fetch" | "servo";
+/** The frame of the observation. */
+export type ObservationFrame = "world" | "robot";
+/** Which case of the paper's reward a step fell into. */
+export type RewardCase = "success" | "collision" | "push" | "idle";
+
+/** The options of `new Env(task, options)` and `Env.fromPolicy(policy, options)`; every one optional. */
+export interface EnvOptions {
+  cost?: CostVariant;
+  /** A whole task config (as `env.config()` gives it), in place of the named task's. */
+  config?: TaskConfig;
+  muBelow?: number;
+  muAbove?: number;
+  /** Box masses (kg), in config order. */
+  masses?: number[];
+  /** Start noise (m and rad). */
+  startNoise?: number;
+  drive?: Drive;
+  observation?: ObservationFrame;
+}
+
+/** Every term of a step, by name (energies in J). */
+export interface StepInfo {
+  step: number;
+  pushingEnergy: number;
+  exactWork: number;
+  robotEnergy: number;
+  stepCost: number;
+  /** c(tau), on the step that ends a successful episode of the mass task; else null. */
+  episodeCost: number | null;
+  pushing: boolean;
+  collision: boolean;
+  collisions: number;
+  success: boolean;
+  case: RewardCase;
+  shaping: number;
+}
+
+/** What `env.step(action)` returns: Gymnasium's tuple with Safety-Gymnasium's cost. */
+export interface StepResult {
+  reward: number;
+  cost: number;
+  terminated: boolean;
+  truncated: boolean;
+  info: StepInfo;
+}
+
+/** The summary of an episode so far (energies in J; alpha null while the box has not moved). */
+export interface EpisodeSummary {
+  configuration: number;
+  steps: number;
+  episodeReturn: number;
+  success: boolean;
+  collidedOut: boolean;
+  collisions: number;
+  pushingEnergy: number;
+  exactWork: number;
+  robotEnergy: number;
+  alpha: number | null;
+  pushedOut: number | null;
+  heavyChosen: boolean | null;
+  episodeCost: number | null;
+}
+
+/** What `env.episode()` returns. */
+export interface Episode {
+  summary: EpisodeSummary;
+  robotPath: [number, number][];
+  boxPaths: [number, number][][];
+  /** The least pushing energy still needed to reach the goal (J). */
+  energyToGo: number;
+}
+
+export interface Pose { x: number; y: number; angle?: number; }
+export interface Rect { xMin: number; xMax: number; yMin: number; yMax: number; }
+export interface Floor { muBelow: number; muAbove: number; splitY?: number; }
+export interface RobotSpec {
+  radius: number; mass: number; wheelRadius: number; track: number; wheelLimit: number;
+  speedFraction: number; maxTorque: number; maxPower: number; drive?: Drive;
+}
+export interface BoxSpec { mass: number; sizeX: number; sizeY: number; start: Pose; }
+export interface Obstacle { pose: Pose; sizeX: number; sizeY: number; }
+export type Layout = { kind: "fixed" } | { kind: "turned"; headings: number[] } | { kind: "random-turn" };
+export type Goal = { kind: "region"; region: Rect } | { kind: "leave-circle"; radius: number };
+export type RewardRule =
+  | { kind: "step-cost"; success: number; push: number; idle: number }
+  | { kind: "episode-cost"; success: number };
+export interface FixedBounds { step: number; episode: number; }
+
+/** A task, as `env.config()` gives it and `{ config }` takes it. */
+export interface TaskConfig {
+  name: string;
+  room: Rect;
+  floor: Floor;
+  robot?: RobotSpec;
+  robotStart: Pose;
+  boxes: BoxSpec[];
+  obstacles?: Obstacle[];
+  layout: Layout;
+  goal: Goal;
+  reward: RewardRule;
+  collisionReward: number;
+  maxCollisions: number;
+  boxContactsCollide: boolean;
+  maxSteps: number;
+  actionDt: number;
+  substeps: number;
+  startNoise: number;
+  fixedBounds: FixedBounds;
+  shaping?: number;
+  minPushTravel?: number;
+  observation?: ObservationFrame;
+}
+
+export interface RunningBounds { min: number; max: number; count: number; }
+/** The bounds that turn energies into the costs c(t) and c(tau). */
+export interface Normaliser { variant: CostVariant; step: RunningBounds; episode: RunningBounds; fixed: FixedBounds; }
+
+/** Where `env.place(starts)` puts the robot and the boxes (either optional). */
+export interface Starts { robot?: Pose; boxes?: Pose[]; }
+
+/** An energy budget and the PID controller of its Lagrange multiplier. */
+export interface Budget {
+  joules: number;
+  energy?: EnergyKind;
+  kp?: number;
+  ki?: number;
+  kd?: number;
+  dDelay?: number;
+  pEma?: number;
+  dEma?: number;
+  maxMultiplier?: number;
+  startJoules?: number | null;
+  annealFraction?: number;
+  shapeCost?: boolean;
+}
+
+export interface PpoOverrides {
+  learningRate?: number; numEnvs?: number; numSteps?: number; minibatchSize?: number;
+  updateEpochs?: number; entCoef?: number; gamma?: number; gaeLambda?: number; clipCoef?: number;
+  hidden?: number[];
+}
+
+/** A training recipe (`new Trainer(recipe)`); every field optional, defaults as `pushwork train`. */
+export interface Recipe {
+  task?: "friction" | "mass";
+  cost?: CostVariant;
+  seed?: number;
+  steps?: number;
+  preset?: "default" | "paper";
+  configuration?: number | null;
+  startNoise?: number;
+  shaping?: number | null;
+  observation?: ObservationFrame | null;
+  drive?: Drive | null;
+  ppo?: PpoOverrides;
+  /** A budget object, or a number of joules. */
+  budget?: Budget | number | null;
+}
+
+/** The statistics of one PPO update. */
+export interface UpdateStats {
+  update: number; globalStep: number; learningRate: number; pgLoss: number; vLoss: number;
+  entropy: number; approxKl: number; clipfrac: number; explainedVariance: number | null;
+  klCoef: number; epochs: number; episodes: number; meanReturn: number | null;
+  successRate: number | null; successEnergy: number | null; successExactWork: number | null;
+  lagrangeMultiplier: number; episodeEnergy: number | null; costVLoss: number;
+}
+
+/** What `trainer.run(updates)` returns. */
+export interface Progress {
+  steps: number; totalSteps: number; updates: number; done: boolean;
+  /** Episodes that ended in the updates of this call, their success rate and mean energy of successes. */
+  episodes: number; successRate: number | null; successEnergy: number | null;
+  lagrangeMultiplier: number; episodeEnergy: number | null;
+  last: UpdateStats;
+}
+
+/** The options of `evaluatePolicy(policy, options)`. */
+export interface EvalOptions {
+  /** 1 to 1000 (default 30). */
+  episodes?: number;
+  seed?: number;
+  startNoise?: number;
+  /** Report the share of episodes within this budget (J; default: a budget policy's own). */
+  budget?: number;
+  budgetEnergy?: EnergyKind;
+  trajectories?: boolean;
+  /** Physics edits, as `new Env`'s options. */
+  env?: EnvOptions;
+}
+
+export interface ConfigurationCounts { configuration: number; episodes: number; successes: number; heavy: number; }
+export interface EvalEpisode { summary: EpisodeSummary; robotPath: [number, number][]; boxPaths: [number, number][][]; }
+
+/** What `evaluatePolicy` returns (means over no episode are null). */
+export interface EvalReport {
+  task: string; episodes: number; successRate: number;
+  meanEnergy: number | null; meanExactWork: number | null; meanRobotEnergy: number | null;
+  meanReturn: number; alpha: (number | null)[]; medianAlpha: number | null; heavyRate: number | null;
+  configurations: ConfigurationCounts[]; meanSteps: number; meanEnergyAll: number;
+  energyP90: number | null; budget: number | null; budgetEnergy: EnergyKind | null;
+  withinBudget: number | null; runs: EvalEpisode[];
+}
+
+export interface TaskInfo { name: string; boxes: number; configurations: number; observationSize: number; trainingShaping: number; }
+
+/** The engine's constants (`constants()`), so that JS copies none. */
+export interface Constants {
+  version: string; tasks: TaskInfo[]; costVariants: CostVariant[]; energyKinds: EnergyKind[];
+  drives: Drive[]; observationFrames: ObservationFrame[]; actions: string[]; stopAction: number;
+  startNoise: number; maxPolicyBytes: number; maxConfigBytes: number; maxCheckpointBytes: number;
+  maxEvalEpisodes: number; maxUpdatesPerRun: number; maxTrainSteps: number; maxStepsPerCall: number;
+  maxSeed: number;
+}
+
+/** The options of `renderer.draw(env, options)`. */
+export interface RenderOptions {
+  /** Draw the robot's and the boxes' paths (default true). */
+  paths?: boolean;
+  /** Label the bands, the boxes' masses and the goal (default true). */
+  labels?: boolean;
+  /** A legend of the band colours (default true). */
+  legend?: boolean;
+  /** A caption in the top corner. */
+  title?: string;
+  /** The colour of the robot's outline (a CSS colour). */
+  accent?: string;
+}
