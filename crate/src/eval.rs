@@ -77,34 +77,46 @@ pub struct EvalReport {
     /// Episodes run.
     pub episodes: usize,
     /// Fraction that succeeded.
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub success_rate: f64,
     /// Mean pushing energy E(tau) of the successful episodes (NaN if none).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub mean_energy: f64,
     /// Mean exact friction work of the successful episodes (NaN if none).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub mean_exact_work: f64,
     /// Mean robot energy of the successful episodes (NaN if none).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub mean_robot_energy: f64,
     /// Mean return (the paper's reward).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub mean_return: f64,
     /// alpha(tau) of each successful episode (friction task).
     pub alpha: Vec<f64>,
     /// Median of `alpha` (NaN if none).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub median_alpha: f64,
     /// Fraction of successful episodes that pushed the heavy box (mass task; NaN otherwise).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub heavy_rate: f64,
     /// Per configuration (mass task).
     pub configurations: Vec<ConfigurationCounts>,
     /// Mean steps per episode.
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub mean_steps: f64,
     /// Mean pushing energy over every episode, failures included (J).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub mean_energy_all: f64,
     /// The 90th percentile of the pushing energy over every episode (J).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub energy_p90: f64,
     /// The budget the report measured against (J; NaN without one).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub budget: f64,
     /// The energy the budget counts (none without a budget).
     pub budget_energy: Option<EnergyKind>,
     /// Fraction of episodes, failures included, that spent at most the budget (NaN without one).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub within_budget: f64,
     /// Every episode.
     pub runs: Vec<EvalEpisode>,

@@ -52,6 +52,32 @@ fn train_then_eval_and_bad_input_is_refused() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The command a policy file records gives that file again, byte for byte, whatever flags made it.
+#[test]
+fn the_recorded_command_reproduces_the_policy_file() {
+    let dir = std::env::temp_dir().join(format!("pushwork-command-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let policy = dir.join("p.json");
+    let p = policy.to_str().unwrap();
+    #[rustfmt::skip]
+    pushwork(&[
+        "train", "--task", "mass-near", "--seed", "3", "--steps", "6144", "--num-envs", "4",
+        "--num-steps", "256", "--minibatch", "256", "--hidden", "16,8", "--lr", "0.001",
+        "--budget", "5", "--budget-max", "0.02", "--budget-gains", "0.2,0.05,0.1",
+        "--budget-from", "40", "--budget-anneal", "0.5", "--budget-shape", "--observation", "robot",
+        "--drive", "servo", "--shaping", "3", "--start-noise", "0.02", "--no-anneal-lr", "--quiet",
+        "--out", p,
+    ]);
+    let first = std::fs::read(&policy).unwrap();
+    let file = pushwork::io::PolicyFile::from_json(std::str::from_utf8(&first).unwrap()).unwrap();
+    std::fs::remove_file(&policy).unwrap();
+    let args: Vec<&str> = file.command.split_whitespace().collect();
+    assert_eq!(args[0], "pushwork");
+    pushwork(&[&args[1..], &["--quiet"]].concat());
+    assert!(std::fs::read(&policy).unwrap() == first, "{} gave another file", file.command);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn reproduce_quick_writes_every_output() {
     let dir = std::env::temp_dir().join(format!("pushwork-reproduce-{}", std::process::id()));
@@ -63,13 +89,36 @@ fn reproduce_quick_writes_every_output() {
         "fig3_mass.svg",
         "fig4_alpha.svg",
         "fig5_heavy.svg",
+        "fig6_frontier.svg",
     ] {
         let text = std::fs::read_to_string(dir.join(f)).unwrap();
         assert!(text.len() > 100, "{f} is nearly empty");
     }
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(report.contains("The paper's claims beside the measurements"));
-    // 5 variants x (2 seeds + 2 configurations) runs.
-    assert_eq!(std::fs::read_dir(dir.join("runs")).unwrap().count(), 20);
+    assert!(report.contains("Energy budgets (Figure 6)"));
+    assert!(report.contains("| friction | budget 100 J | 2 |"), "{report}");
+    assert!(report.contains("| mass-near | budget 60 J | 1 |"), "{report}");
+    // 5 variants x (2 seeds + 2 configurations), a friction budget x 2 seeds, mass-near's two
+    // variants and one budget: 25 cells, a policy and a result file each.
+    let runs = dir.join("runs");
+    assert_eq!(std::fs::read_dir(&runs).unwrap().count(), 50);
+    // A grid that stopped half way resumes: a lost cell is run again (the same bytes, training is
+    // deterministic), finished cells are not touched, and the tables come out the same.
+    let summary = std::fs::read(dir.join("summary.csv")).unwrap();
+    let lost = runs.join("friction-budget-100-1.json");
+    let policy = std::fs::read(&lost).unwrap();
+    std::fs::remove_file(&lost).unwrap();
+    std::fs::remove_file(runs.join("friction-budget-100-1.result.json")).unwrap();
+    let kept = runs.join("mass-none-0.result.json");
+    let kept_time = std::fs::metadata(&kept).unwrap().modified().unwrap();
+    pushwork(&["reproduce", "--quick", "--quiet", "--out", dir.to_str().unwrap()]);
+    assert_eq!(std::fs::read(&lost).unwrap(), policy, "the rerun cell gives the same policy file");
+    assert_eq!(
+        std::fs::metadata(&kept).unwrap().modified().unwrap(),
+        kept_time,
+        "a finished cell was run again"
+    );
+    assert_eq!(std::fs::read(dir.join("summary.csv")).unwrap(), summary);
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -14,6 +14,7 @@ pub struct EpisodeSummary {
     /// Steps taken.
     pub steps: u32,
     /// Sum of the paper's rewards (without shaping).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub episode_return: f64,
     /// Did it succeed?
     pub success: bool,
@@ -22,12 +23,16 @@ pub struct EpisodeSummary {
     /// Collision steps.
     pub collisions: u32,
     /// Total pushing energy (J).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub pushing_energy: f64,
     /// Total exact friction work (J).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub exact_work: f64,
     /// Total robot energy (J).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub robot_energy: f64,
     /// Box 0's path on the low-friction band over its whole path (NaN if it never moved).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub alpha: f64,
     /// On success in a leave-the-circle task, the box (config index) that left.
     pub pushed_out: Option<usize>,

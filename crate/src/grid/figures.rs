@@ -45,14 +45,15 @@ pub fn figure_curves(runs: &[Run], task: &str, path: &Path) -> Result<(), Box<dy
     let root = SVGBackend::new(path, (1100, 420)).into_drawing_area();
     root.fill(&WHITE)?;
     let (left, right) = root.split_horizontally(550);
-    let mine: Vec<&Run> = runs.iter().filter(|r| r.task == task).collect();
+    let mine: Vec<&Run> =
+        runs.iter().filter(|r| r.cell.task == task && r.cell.energy_budget.is_none()).collect();
     let max_x = mine.iter().filter_map(|r| r.history.last()).map(|s| s.global_step).max().unwrap_or(1) as f64;
     let variants: Vec<CostVariant> =
-        CostVariant::ALL.iter().copied().filter(|v| mine.iter().any(|r| r.variant == *v)).collect();
+        CostVariant::ALL.iter().copied().filter(|v| mine.iter().any(|r| r.cell.variant == *v)).collect();
     let energy_curves: Vec<(CostVariant, Vec<(f64, f64)>)> = variants
         .iter()
         .map(|&v| {
-            let rs: Vec<&Run> = mine.iter().copied().filter(|r| r.variant == v).collect();
+            let rs: Vec<&Run> = mine.iter().copied().filter(|r| r.cell.variant == v).collect();
             (v, mean_curve(&rs, |s| s.success_energy))
         })
         .collect();
@@ -95,7 +96,7 @@ pub fn figure_curves(runs: &[Run], task: &str, path: &Path) -> Result<(), Box<dy
         .y_desc("success rate")
         .draw()?;
     for &v in &variants {
-        let rs: Vec<&Run> = mine.iter().copied().filter(|r| r.variant == v).collect();
+        let rs: Vec<&Run> = mine.iter().copied().filter(|r| r.cell.variant == v).collect();
         let col = colour(v);
         chart.draw_series(LineSeries::new(mean_curve(&rs, |s| s.success_rate), col.stroke_width(2)))?;
     }
@@ -165,7 +166,7 @@ pub fn figure_alpha(runs: &[Run], path: &Path) -> Result<(), Box<dyn std::error:
     for v in variants {
         let alphas: Vec<f64> = runs
             .iter()
-            .filter(|r| r.task == "friction" && r.variant == v)
+            .filter(|r| r.is_paper("friction", v))
             .flat_map(|r| r.report.alpha.iter().copied())
             .collect();
         for (b, bin) in bins.iter_mut().enumerate() {
@@ -193,7 +194,7 @@ pub fn figure_heavy(runs: &[Run], budget: &Budget, path: &Path) -> Result<(), Bo
         for v in variants {
             let heavy = runs
                 .iter()
-                .filter(|r| r.task == "mass" && r.variant == v && r.index == c)
+                .filter(|r| r.is_paper("mass", v) && r.cell.index == c)
                 .map(|r| r.report.runs.iter().filter(|e| e.summary.heavy_chosen == Some(true)).count())
                 .sum::<usize>();
             vals.push((v, heavy as f64));
@@ -207,6 +208,122 @@ pub fn figure_heavy(runs: &[Run], budget: &Budget, path: &Path) -> Result<(), Bo
         &bins,
         budget.episodes as f64,
     )?;
+    root.present()?;
+    Ok(())
+}
+
+/// A point of the frontier: the mean over a series' runs of the steps and of the energy of
+/// successful episodes, with the success rate, and each run's own point.
+struct FrontierPoint {
+    label: String,
+    steps: f64,
+    energy: f64,
+    success: f64,
+    runs: Vec<(f64, f64)>,
+}
+
+fn frontier_point(label: String, rs: &[&Run]) -> Option<FrontierPoint> {
+    let ok: Vec<&&Run> = rs.iter().filter(|r| r.report.mean_energy.is_finite()).collect();
+    if ok.is_empty() {
+        return None;
+    }
+    let mean = |f: &dyn Fn(&Run) -> f64| ok.iter().map(|r| f(r)).sum::<f64>() / ok.len() as f64;
+    Some(FrontierPoint {
+        label,
+        steps: mean(&|r| r.report.mean_steps),
+        energy: mean(&|r| r.report.mean_energy),
+        success: rs.iter().map(|r| r.report.success_rate).sum::<f64>() / rs.len() as f64,
+        runs: ok.iter().map(|r| (r.report.mean_steps, r.report.mean_energy)).collect(),
+    })
+}
+
+/// The frontier of one task: the no-cost policy and its energy budgets, tightest last, and the
+/// paper's other variants as points beside it.
+fn frontier_points(runs: &[Run], task: &str) -> (Vec<FrontierPoint>, Vec<(CostVariant, FrontierPoint)>) {
+    let mine: Vec<&Run> = runs.iter().filter(|r| r.cell.task == task).collect();
+    let mut budgets: Vec<f64> = mine.iter().filter_map(|r| r.cell.energy_budget).collect();
+    budgets.sort_by(|a, b| b.total_cmp(a));
+    budgets.dedup();
+    let mut curve = vec![];
+    let none: Vec<&Run> = mine.iter().copied().filter(|r| r.is_paper(task, CostVariant::None)).collect();
+    curve.extend(frontier_point("no budget".into(), &none));
+    for b in budgets {
+        let rs: Vec<&Run> = mine.iter().copied().filter(|r| r.cell.energy_budget == Some(b)).collect();
+        curve.extend(frontier_point(format!("{b} J"), &rs));
+    }
+    let variants = CostVariant::ALL
+        .iter()
+        .filter(|v| **v != CostVariant::None)
+        .filter_map(|&v| {
+            let rs: Vec<&Run> = mine.iter().copied().filter(|r| r.is_paper(task, v)).collect();
+            frontier_point(v.name().into(), &rs).map(|p| (v, p))
+        })
+        .collect();
+    (curve, variants)
+}
+
+/// Figure 6: the time-energy frontier. Mean energy of successful episodes against mean episode
+/// steps for the no-cost policy and each energy budget (the curve, each point labelled with its
+/// budget and success rate; small dots are the single runs), the paper's variants as squares.
+/// Left the friction task, right the mass-near scenario.
+pub fn figure_frontier(runs: &[Run], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::new(path, (1100, 460)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (left, right) = root.split_horizontally(550);
+    for (area, task, title) in
+        [(&left, "friction", "friction task"), (&right, "mass-near", "mass-near scenario (heavy box nearer)")]
+    {
+        let (curve, variants) = frontier_points(runs, task);
+        let all = curve.iter().chain(variants.iter().map(|(_, p)| p));
+        let pts: Vec<(f64, f64)> =
+            all.flat_map(|p| p.runs.iter().copied().chain([(p.steps, p.energy)])).collect();
+        if pts.is_empty() {
+            area.titled(&format!("{title}: no runs"), ("sans-serif", 15))?;
+            continue;
+        }
+        let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+        let (y0, y1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let (dx, dy) = ((x1 - x0).max(2.0) * 0.15, (y1 - y0).max(5.0) * 0.15);
+        let mut chart = ChartBuilder::on(area)
+            .caption(format!("Time against energy, {title}"), ("sans-serif", 15))
+            .margin(12)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d((x0 - dx).max(0.0)..x1 + dx, (y0 - dy).max(0.0)..y1 + dy)?;
+        chart
+            .configure_mesh()
+            .x_desc("mean episode steps (0.1 s each)")
+            .y_desc("energy E of successful episodes (J)")
+            .draw()?;
+        let blue = RGBColor(31, 119, 180);
+        chart
+            .draw_series(LineSeries::new(curve.iter().map(|p| (p.steps, p.energy)), blue.stroke_width(2)))?
+            .label("no cost, then tighter energy budgets")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], blue.stroke_width(2)));
+        for p in &curve {
+            chart.draw_series(p.runs.iter().map(|&(x, y)| Circle::new((x, y), 2, blue.mix(0.4).filled())))?;
+            chart.draw_series(std::iter::once(Circle::new((p.steps, p.energy), 5, blue.filled())))?;
+            chart.draw_series(std::iter::once(Text::new(
+                format!("{} (success {:.2})", p.label, p.success),
+                (p.steps, p.energy),
+                ("sans-serif", 12).into_font().color(&BLACK),
+            )))?;
+        }
+        for (v, p) in &variants {
+            let col = colour(*v);
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [
+                        (p.steps - dx * 0.05, p.energy - dy * 0.05),
+                        (p.steps + dx * 0.05, p.energy + dy * 0.05),
+                    ],
+                    col.filled(),
+                )))?
+                .label(format!("paper: {} (success {:.2})", v.name(), p.success))
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], col.filled()));
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw()?;
+    }
     root.present()?;
     Ok(())
 }

@@ -25,3 +25,17 @@ pub fn check_range(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), Error> {
     }
     Ok(())
 }
+
+/// Reads back a float that JSON wrote as `null` (serde_json writes NaN, "no value", as `null`) as
+/// NaN, so that reports holding NaN, e.g. the mean energy of no successes, survive a round trip.
+/// Use as `#[serde(deserialize_with = "crate::math::nan_or_f64")]`.
+pub fn nan_or_f64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// [`nan_or_f64`] for `f32`.
+pub fn nan_or_f32<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f32>::deserialize(d)?.unwrap_or(f32::NAN))
+}

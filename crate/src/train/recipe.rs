@@ -250,6 +250,9 @@ impl Recipe {
             if b.shape_cost {
                 c += " --budget-shape";
             }
+            if b.max_multiplier != d.max_multiplier {
+                c += &format!(" --budget-max {}", b.max_multiplier);
+            }
         }
         let o = &self.ppo;
         if o.anneal_lr == Some(false) {

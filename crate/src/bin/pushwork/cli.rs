@@ -205,6 +205,10 @@ enum Command {
         /// A CI-sized budget that still exercises every path.
         #[arg(long)]
         quick: bool,
+        /// Only the energy-budget cells (Figure 6) and their no-cost and pushing-running
+        /// references, not the paper's whole grid.
+        #[arg(long)]
+        frontier_only: bool,
         /// Output folder.
         #[arg(long, default_value = "results")]
         out: PathBuf,
@@ -282,8 +286,12 @@ pub fn main() -> i32 {
             crate::bench::bench(&task, steps, soak_steps, seed, json, skip_ppo)
         }
         Command::Train { args, out, json, quiet } => train_command(&args, &out, json, quiet),
-        Command::Reproduce { quick, out, quiet } => {
-            let budget = if quick { pushwork::grid::Budget::quick() } else { pushwork::grid::Budget::full() };
+        Command::Reproduce { quick, frontier_only, out, quiet } => {
+            let mut budget =
+                if quick { pushwork::grid::Budget::quick() } else { pushwork::grid::Budget::full() };
+            if frontier_only {
+                budget = budget.frontier_only();
+            }
             pushwork::grid::reproduce(&budget, &out, quiet).map(|path| println!("wrote {}", path.display()))
         }
         Command::Eval {

@@ -29,42 +29,57 @@ pub struct UpdateStats {
     /// Environment steps so far.
     pub global_step: u64,
     /// Learning rate used.
+    #[serde(deserialize_with = "crate::math::nan_or_f32")]
     pub learning_rate: f32,
     /// Policy (surrogate) loss, mean over minibatches.
+    #[serde(deserialize_with = "crate::math::nan_or_f32")]
     pub pg_loss: f32,
     /// Value loss.
+    #[serde(deserialize_with = "crate::math::nan_or_f32")]
     pub v_loss: f32,
     /// Mean entropy of the policy.
+    #[serde(deserialize_with = "crate::math::nan_or_f32")]
     pub entropy: f32,
     /// Approximate KL(old || new), CleanRL's `((ratio - 1) - log ratio).mean()`.
+    #[serde(deserialize_with = "crate::math::nan_or_f32")]
     pub approx_kl: f32,
     /// Fraction of samples whose ratio left the clip range.
+    #[serde(deserialize_with = "crate::math::nan_or_f32")]
     pub clipfrac: f32,
     /// Explained variance of the values on the batch's returns.
+    #[serde(deserialize_with = "crate::math::nan_or_f32")]
     pub explained_variance: f32,
     /// KL penalty coefficient after adaptation.
+    #[serde(deserialize_with = "crate::math::nan_or_f32")]
     pub kl_coef: f32,
     /// Epochs run (fewer than configured after a KL early stop).
     pub epochs: usize,
     /// Episodes that ended in this rollout.
     pub episodes: usize,
     /// Their mean return (NaN if none).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub mean_return: f64,
     /// Their success rate (NaN if none).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub success_rate: f64,
     /// Mean pushing energy of the successful ones (NaN if none).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub success_energy: f64,
     /// Mean exact friction work of the successful ones (NaN if none).
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub success_exact_work: f64,
     /// Under an energy budget: the multiplier lambda after this update (0 otherwise).
     #[serde(default)]
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub lagrange_multiplier: f64,
     /// Under an energy budget: the mean energy the budget counts over the episodes that ended in
     /// this rollout, failures included (J; NaN if none ended or without a budget).
     #[serde(default)]
+    #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub episode_energy: f64,
     /// Under an energy budget: the cost critic's loss.
     #[serde(default)]
+    #[serde(deserialize_with = "crate::math::nan_or_f32")]
     pub cost_v_loss: f32,
 }
 
