@@ -30,6 +30,9 @@ pub struct EvalOptions {
     pub budget: Option<(f64, EnergyKind)>,
     /// Physics edits applied to the task before the episodes (mu, masses, drive; default none).
     pub edits: Edits,
+    /// Run every episode in this start configuration of a turned layout (default: none, episode
+    /// i runs configuration i mod count).
+    pub configuration: Option<usize>,
 }
 
 impl Default for EvalOptions {
@@ -41,6 +44,7 @@ impl Default for EvalOptions {
             trajectories: false,
             budget: None,
             edits: Edits::default(),
+            configuration: None,
         }
     }
 }
@@ -158,6 +162,9 @@ pub fn evaluate(
         return Err(Error::invalid("episodes", "must be 1 to 100000"));
     }
     let mut cfg = opts.edits.apply(task.clone())?;
+    if let Some(k) = opts.configuration {
+        cfg = cfg.only_configuration(k)?;
+    }
     cfg.start_noise = opts.start_noise;
     cfg.shaping = 0.0;
     let mut env = Env::new(cfg.clone(), variant)?;

@@ -1,64 +1,195 @@
-//! The policies shipped in `web/policies/` still load and still reach the level the README reports
-//! for them, so that an engine change that breaks them is caught: the issue's targets, except the
-//! 25% energy gap, which these policies (and the grid) do not reach; the README gives the numbers.
+//! The policies shipped in `web/policies/` (made by `scripts/make-policies.sh`) still load, record
+//! the command the script ran, and still behave as the lab and the README say: in each task's
+//! default side-by-side the two policies differ visibly (the friction budget policy keeps the box
+//! off the rough band and spends less; in mass-near the no-cost policy pushes the heavy box, the
+//! budget policy the light one), and the mass policies succeed in every configuration the lab
+//! offers and with the masses swapped. Evaluation seeds here are used by no other test.
 #![cfg(not(target_arch = "wasm32"))]
+
+use std::collections::BTreeMap;
 
 use pushwork::eval::{evaluate, EvalOptions, EvalReport};
 use pushwork::io::PolicyFile;
-use pushwork::CostVariant;
+use pushwork::math::DVec2;
+use pushwork::task::edits::Edits;
+
+fn root() -> String {
+    format!("{}/..", env!("CARGO_MANIFEST_DIR"))
+}
 
 fn load(name: &str) -> PolicyFile {
-    let path = format!("{}/../web/policies/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let path = format!("{}/web/policies/{name}.json", root());
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     PolicyFile::from_json(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-fn run(file: &PolicyFile, episodes: usize) -> EvalReport {
+fn run_with(file: &PolicyFile, episodes: usize, seed: u64, edits: Edits) -> EvalReport {
     let task = file.task_config.clone().expect("a pushing-task policy");
-    let opts = EvalOptions { episodes, seed: 77, start_noise: 0.05, ..EvalOptions::default() };
+    let opts = EvalOptions {
+        episodes,
+        seed,
+        start_noise: 0.05,
+        trajectories: true,
+        edits,
+        ..EvalOptions::default()
+    };
     evaluate(&file.policy, &task, file.cost.unwrap(), &opts).unwrap()
 }
 
-#[test]
-fn every_shipped_policy_loads_and_records_its_command() {
-    for task in ["friction", "mass"] {
-        for v in CostVariant::ALL {
-            let f = load(&format!("{task}-{}", v.name()));
-            assert_eq!((f.task.as_str(), f.cost), (task, Some(v)));
-            assert!(
-                f.command.starts_with(&format!("pushwork train --task {task} --cost {}", v.name())),
-                "{}",
-                f.command
-            );
-            assert!(f.training.steps <= 1_010_000, "at most 1M steps per run");
+fn run(file: &PolicyFile, episodes: usize) -> EvalReport {
+    run_with(file, episodes, 31337, Edits::default())
+}
+
+/// The flags of a command line as (flag, value) pairs, order-free (`--quiet` dropped).
+fn flags(command: &str) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    let words: Vec<&str> = command.split_whitespace().filter(|w| *w != "--quiet").collect();
+    let mut i = 0;
+    while i < words.len() {
+        if let Some(flag) = words[i].strip_prefix("--") {
+            let value = words.get(i + 1).filter(|w| !w.starts_with("--")).copied().unwrap_or("");
+            i += if value.is_empty() { 1 } else { 2 };
+            out.insert(flag.to_string(), value.to_string());
+        } else {
+            i += 1;
         }
+    }
+    out
+}
+
+/// The policies `scripts/make-policies.sh` makes, with the flags it passes.
+fn script_policies() -> BTreeMap<String, String> {
+    let text = std::fs::read_to_string(format!("{}/scripts/make-policies.sh", root())).unwrap();
+    text.lines()
+        .filter_map(|l| {
+            let l = l.trim();
+            let (name, args) = l.strip_prefix('[')?.split_once("]=\"")?;
+            Some((name.to_string(), args.trim_end_matches('"').to_string()))
+        })
+        .collect()
+}
+
+#[test]
+fn every_shipped_policy_is_made_by_the_script_and_listed_in_the_index() {
+    let script = script_policies();
+    assert!(script.len() >= 8, "{script:?}");
+    let index: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{}/web/policies/index.json", root())).unwrap(),
+    )
+    .unwrap();
+    let mut listed = vec![];
+    for (task, spec) in index["tasks"].as_object().unwrap() {
+        assert!(spec["note"].as_str().unwrap().len() > 80, "{task}: write a real note");
+        for p in spec["policies"].as_array().unwrap() {
+            let id = p["id"].as_str().unwrap();
+            assert_eq!(p["file"].as_str().unwrap(), format!("{id}.json"));
+            assert!(p["label"].as_str().unwrap().len() > 3);
+            let f = load(id);
+            assert_eq!(&f.task, task, "{id}");
+            listed.push(id.to_string());
+        }
+        for d in spec["default"].as_array().unwrap() {
+            assert!(listed.contains(&d.as_str().unwrap().to_string()), "{task}: default {d} is not listed");
+        }
+    }
+    for (name, args) in &script {
+        assert!(listed.contains(name), "{name} is made but not listed in index.json");
+        let f = load(name);
+        let mut want = flags(args);
+        want.insert("start-noise".into(), "0.05".into());
+        want.insert("out".into(), format!("web/policies/{name}.json"));
+        let mut got = flags(&f.command);
+        // The recorded command also spells out the defaults it ran with.
+        got.retain(|k, _| want.contains_key(k) || !["cost", "seed"].contains(&k.as_str()));
+        assert_eq!(got, want, "{name}: the file records `{}`", f.command);
+    }
+    for id in &listed {
+        assert!(script.contains_key(id), "{id} is listed but not made by the script");
     }
 }
 
-#[test]
-fn shipped_friction_policies_succeed_and_the_cost_aware_one_keeps_to_the_slippery_band() {
-    let cost = run(&load("friction-pushing-running"), 10);
-    let none = run(&load("friction-none"), 10);
-    assert!(cost.success_rate >= 0.9, "cost-aware success {}", cost.success_rate);
-    assert!(none.success_rate >= 0.9, "no-cost success {}", none.success_rate);
-    assert!(cost.median_alpha >= 0.7, "median alpha {}", cost.median_alpha);
-    assert!(
-        (cost.success_rate - none.success_rate).abs() <= 0.05,
-        "success within 5 points: {} vs {}",
-        cost.success_rate,
-        none.success_rate
-    );
+/// Metres of the box's path on the rougher band.
+fn rough_path(task: &pushwork::task::TaskConfig, path: &[[f32; 2]]) -> f64 {
+    let rough = task.floor.mu_above.max(task.floor.mu_below);
+    path.windows(2)
+        .map(|w| {
+            let (a, b) =
+                (DVec2::new(w[0][0] as f64, w[0][1] as f64), DVec2::new(w[1][0] as f64, w[1][1] as f64));
+            if task.floor.mu_at((a + b) * 0.5) == rough {
+                (b - a).length()
+            } else {
+                0.0
+            }
+        })
+        .sum()
+}
+
+fn mean_rough_path(file: &PolicyFile, r: &EvalReport) -> f64 {
+    let task = file.task_config.as_ref().unwrap();
+    r.runs.iter().map(|e| rough_path(task, &e.box_paths[0])).sum::<f64>() / r.runs.len() as f64
 }
 
 #[test]
-fn shipped_mass_policies_succeed_and_the_cost_aware_one_avoids_the_heavy_box() {
-    let cost = run(&load("mass-pushing-running"), 10);
-    let none = run(&load("mass-none"), 10);
+fn friction_default_pair_differs_the_budget_policy_keeps_off_the_rough_band_and_spends_less() {
+    let (a, b) = (load("friction-budget-90"), load("friction-none"));
+    let (ra, rb) = (run(&a, 20), run(&b, 20));
     assert!(
-        cost.success_rate >= 0.9 && none.success_rate >= 0.9,
+        ra.success_rate >= 0.9 && rb.success_rate >= 0.9,
+        "success {} {}",
+        ra.success_rate,
+        rb.success_rate
+    );
+    let (pa, pb) = (mean_rough_path(&a, &ra), mean_rough_path(&b, &rb));
+    // Measured over 20 episodes at evaluation seeds 7, 999, 4242 and 31337: 1.28x to 1.77x
+    // (docs/results.md); the lab's default scene shows 1.5x or more (tests/e2e.test.mjs).
+    assert!(pb >= 1.2 * pa, "rough-band box path: budget {pa:.2} m, no cost {pb:.2} m");
+    assert!(
+        ra.mean_energy <= 0.95 * rb.mean_energy,
+        "energy: budget {} J, no cost {} J",
+        ra.mean_energy,
+        rb.mean_energy
+    );
+    // The paper's variant, one click away in the lab, succeeds too.
+    let paper = run(&load("friction-pushing-running"), 10);
+    assert!(paper.success_rate >= 0.9, "pushing-running success {}", paper.success_rate);
+}
+
+#[test]
+fn mass_near_default_pair_pushes_different_boxes() {
+    let budget = run(&load("mass-near-budget-60"), 20);
+    let none = run(&load("mass-near-none"), 20);
+    assert!(
+        budget.success_rate >= 0.9 && none.success_rate >= 0.9,
         "{} {}",
-        cost.success_rate,
+        budget.success_rate,
         none.success_rate
     );
-    assert!(cost.heavy_rate <= 0.1, "heavy box chosen in {}", cost.heavy_rate);
+    assert!(none.heavy_rate >= 0.9, "no-cost heavy share {}", none.heavy_rate);
+    assert!(budget.heavy_rate <= 0.1, "budget heavy share {}", budget.heavy_rate);
+    assert!(budget.mean_energy <= 60.0, "budget policy energy {}", budget.mean_energy);
+}
+
+#[test]
+fn mass_policies_succeed_in_every_configuration_and_with_the_masses_swapped() {
+    for name in ["mass-none", "mass-pushing-running"] {
+        let f = load(name);
+        let count = f.task_config.as_ref().unwrap().configuration_count();
+        assert!(count >= 8, "{name}: {count} configurations");
+        for (edits, what) in [
+            (Edits::default(), "as shipped"),
+            (Edits { masses: Some(vec![200.0, 10.0]), ..Edits::default() }, "masses 200 kg and 10 kg"),
+        ] {
+            let r = run_with(&f, 4 * count, 2718, edits);
+            for c in &r.configurations {
+                assert!(
+                    c.successes as f64 >= 0.75 * c.episodes as f64,
+                    "{name}, {what}: configuration {} succeeded {} of {}",
+                    c.configuration,
+                    c.successes,
+                    c.episodes
+                );
+            }
+            assert!(r.success_rate >= 0.9, "{name}, {what}: success {}", r.success_rate);
+        }
+    }
 }

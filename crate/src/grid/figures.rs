@@ -278,7 +278,7 @@ pub fn figure_frontier(runs: &[Run], path: &Path) -> Result<(), Box<dyn std::err
         let pts: Vec<(f64, f64)> =
             all.flat_map(|p| p.runs.iter().copied().chain([(p.steps, p.energy)])).collect();
         if pts.is_empty() {
-            area.titled(&format!("{title}: no runs"), ("sans-serif", 15))?;
+            area.titled(&format!("{title}: no run had a successful episode"), ("sans-serif", 15))?;
             continue;
         }
         let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
@@ -295,7 +295,7 @@ pub fn figure_frontier(runs: &[Run], path: &Path) -> Result<(), Box<dyn std::err
             .x_desc("mean episode steps (0.1 s each)")
             .y_desc("energy E of successful episodes (J)")
             .draw()?;
-        let blue = RGBColor(31, 119, 180);
+        let blue = RGBColor(40, 40, 40);
         chart
             .draw_series(LineSeries::new(curve.iter().map(|p| (p.steps, p.energy)), blue.stroke_width(2)))?
             .label("no cost, then tighter energy budgets")
@@ -303,11 +303,14 @@ pub fn figure_frontier(runs: &[Run], path: &Path) -> Result<(), Box<dyn std::err
         for p in &curve {
             chart.draw_series(p.runs.iter().map(|&(x, y)| Circle::new((x, y), 2, blue.mix(0.4).filled())))?;
             chart.draw_series(std::iter::once(Circle::new((p.steps, p.energy), 5, blue.filled())))?;
-            chart.draw_series(std::iter::once(Text::new(
-                format!("{} (success {:.2})", p.label, p.success),
-                (p.steps, p.energy),
-                ("sans-serif", 12).into_font().color(&BLACK),
-            )))?;
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((p.steps, p.energy))
+                    + Text::new(
+                        format!("{} (success {:.2})", p.label, p.success),
+                        (7, -16),
+                        ("sans-serif", 12).into_font().color(&BLACK),
+                    ),
+            ))?;
         }
         for (v, p) in &variants {
             let col = colour(*v);

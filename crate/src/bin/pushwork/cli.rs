@@ -251,6 +251,10 @@ enum Command {
         /// The robot's drive: fetch or servo, in place of the policy's.
         #[arg(long)]
         drive: Option<String>,
+        /// Run every episode in this start configuration (mass tasks; default: episode i runs
+        /// configuration i mod count).
+        #[arg(long)]
+        configuration: Option<usize>,
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
@@ -306,6 +310,7 @@ pub fn main() -> i32 {
             mu_above,
             masses,
             drive,
+            configuration,
             json,
         } => (|| {
             let kind = EnergyKind::parse(&budget_cost)?;
@@ -317,6 +322,7 @@ pub fn main() -> i32 {
                 trajectories,
                 budget: budget.map(|b| (b, kind)),
                 edits: Edits { mu_below, mu_above, masses, drive, ..Default::default() },
+                configuration,
             };
             eval_command(&policy, &opts, json)
         })(),

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Regenerates the policies the lab ships (web/policies/*.json) with the commands recorded in
+# them. Training is deterministic (same command, same bytes, any thread count), so this
+# reproduces the committed files exactly. About 25 minutes on 2 cores for all of them.
+# Usage: scripts/make-policies.sh [name ...]   (default: every policy below)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --locked --bin pushwork >/dev/null
+pw=target/release/pushwork
+out=web/policies
+
+declare -A args=(
+  # The friction task (Section 5.1): no physical cost, the paper's cost-aware reward, and an
+  # energy budget (PPO-Lagrangian) that makes the box keep to the slippery band.
+  [friction-none]="--task friction --cost none --seed 1 --steps 1000000 --shaping 10"
+  [friction-pushing-running]="--task friction --cost pushing-running --seed 1 --steps 1000000 --shaping 10"
+  # (3M steps: within 1M no budget run kept its success; docs/results.md has the attempts.)
+  [friction-budget-90]="--task friction --cost none --seed 1 --steps 3000000 --shaping 10 --budget 90 --budget-max 1.3"
+  # The paper's mass task (Section 5.2), one policy over all eight configurations, observing in
+  # the robot's frame.
+  [mass-none]="--task mass --cost none --seed 1 --steps 1000000 --shaping 30 --observation robot"
+  [mass-pushing-running]="--task mass --cost pushing-running --seed 1 --steps 1000000 --shaping 30 --observation robot"
+  # mass-near: the heavy box nearer the robot than the light one.
+  [mass-near-none]="--task mass-near --cost none --seed 1 --steps 1000000 --shaping 30 --observation robot"
+  [mass-near-pushing-running]="--task mass-near --cost pushing-running --seed 1 --steps 1000000 --shaping 30 --observation robot"
+  [mass-near-budget-60]="--task mass-near --cost none --seed 1 --steps 1000000 --shaping 30 --observation robot --budget 60"
+)
+
+names=("$@")
+if [ ${#names[@]} -eq 0 ]; then
+  names=(friction-none friction-pushing-running friction-budget-90 mass-none mass-pushing-running
+         mass-near-none mass-near-pushing-running mass-near-budget-60)
+fi
+for name in "${names[@]}"; do
+  [ -n "${args[$name]:-}" ] || { echo "unknown policy: $name" >&2; exit 2; }
+  echo "== $name"
+  # shellcheck disable=SC2086
+  "$pw" train ${args[$name]} --start-noise 0.05 --quiet --out "$out/$name.json"
+  rm -f "$out/$name.csv"
+done
