@@ -47,3 +47,8 @@ pub use env::{Env, EpisodeSummary, Info, Step, VecEnv};
 pub use error::Error;
 pub use sim::Action;
 pub use task::{CostVariant, Normaliser, TaskConfig};
+
+/// The README's Rust example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;

@@ -212,14 +212,18 @@ pub fn run_cell(cell: &Cell, budget: &Budget, runs: &Path) -> Result<Run, Error>
     Ok(run)
 }
 
-/// The result of a cell finished earlier with the same budget, if its files are there.
+/// The result of a cell finished earlier with the same recipe and evaluation, if its files are
+/// there (the rest of the budget may differ: a frontier-only grid's cells serve the full grid).
 pub fn finished(cell: &Cell, budget: &Budget, runs: &Path) -> Option<Run> {
     if !cell.policy_path(runs).is_file() {
         return None;
     }
     let text = std::fs::read_to_string(cell.result_path(runs)).ok()?;
     let run: Run = serde_json::from_str(&text).ok()?;
-    (run.cell == *cell && run.budget == *budget).then_some(run)
+    let same = run.cell == *cell
+        && run.budget.episodes == budget.episodes
+        && run.cell.recipe(&run.budget) == cell.recipe(budget);
+    same.then_some(run)
 }
 
 impl Run {
