@@ -25,3 +25,5 @@ wasm-pack test --node crate --release
 build_pkg
 echo "== end to end in headless Chromium"
 (cd tests && node --test e2e.test.mjs)
+echo "== the Python package (maturin wheel, Gymnasium, the Ray grid)"
+scripts/test-python.sh
