@@ -182,6 +182,14 @@ fn norm3(z: [f64; 3]) -> f64 {
     libm::sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2])
 }
 
+/// What the drive did at the start of a substep: the robot's heading, its forward and turning
+/// speed before, and the drive's output (velocities and wheel forces).
+struct RobotDrive {
+    fwd: DVec2,
+    before: (f64, f64),
+    output: robot::DriveOutput,
+}
+
 /// A body's pose and velocity at the start of a substep, to solve it again from there.
 #[derive(Clone, Copy)]
 struct Saved {
@@ -481,18 +489,32 @@ impl World {
 
     fn substep(&mut self, command: (f64, f64), out: &mut StepPhysics) {
         let dt = self.dt;
-        // (1) The drive.
-        let (fwd, before, d) = {
-            let rb = &mut self.world.bodies[self.robot];
-            let heading = rb.rotation().angle() as f64;
-            let fwd = DVec2::new(libm::cos(heading), libm::sin(heading));
-            let (v, w) = (vec2(rb.linvel()), rb.angvel() as f64);
-            let d = robot::drive(&self.robot_spec, heading, v, w, command, dt);
-            rb.set_linvel(vecf(d.v), true);
-            rb.set_angvel(d.w as f32, true);
-            (fwd, (v.dot(fwd), w), d)
-        };
-        // (2) Solve until every box's friction agrees with its outcome.
+        let drive = self.drive_robot(command);
+        let (saved, outcomes) = self.solve_until_agreed(out);
+        self.settle_boxes(&saved, &outcomes, out);
+        out.robot_work += self.robot_work(&drive, dt);
+        self.record_contacts(out);
+    }
+
+    /// Phase 1: the drive sets the robot's velocity within its wheel limits.
+    fn drive_robot(&mut self, command: (f64, f64)) -> RobotDrive {
+        let rb = &mut self.world.bodies[self.robot];
+        let heading = rb.rotation().angle() as f64;
+        let fwd = DVec2::new(libm::cos(heading), libm::sin(heading));
+        let (v, w) = (vec2(rb.linvel()), rb.angvel() as f64);
+        let d = robot::drive(&self.robot_spec, heading, v, w, command, self.dt);
+        rb.set_linvel(vecf(d.v), true);
+        rb.set_angvel(d.w as f32, true);
+        RobotDrive { fwd, before: (v.dot(fwd), w), output: d }
+    }
+
+    /// Phase 2: solve until every box's friction state agrees with its outcome (the active set).
+    /// Returns each box's state before the substep and its outcome.
+    fn solve_until_agreed(
+        &mut self,
+        out: &mut StepPhysics,
+    ) -> ([Option<Saved>; MAX_BOXES], [Outcome; MAX_BOXES]) {
+        let dt = self.dt;
         let save = |b: &RigidBody| Saved { pose: *b.position(), linvel: b.linvel(), angvel: b.angvel() };
         let robot_saved = save(&self.world.bodies[self.robot]);
         let saved: [Option<Saved>; MAX_BOXES] =
@@ -544,10 +566,19 @@ impl World {
             }
         }
         self.world.integration_parameters.warmstart_coefficient = warmstart;
-        // (3) Settle each box's outcome; record work and rotation.
+        (saved, outcomes)
+    }
+
+    /// Phase 3: settle each box's outcome; record its friction work and rotation.
+    fn settle_boxes(
+        &mut self,
+        saved: &[Option<Saved>; MAX_BOXES],
+        outcomes: &[Outcome; MAX_BOXES],
+        out: &mut StepPhysics,
+    ) {
         for (i, s) in saved.iter().enumerate().take(self.boxes.len()) {
             let s = s.as_ref().expect("one per box");
-            let (work, p) = self.settle(i, outcomes[i], s, dt);
+            let (work, p) = self.settle(i, outcomes[i], s, self.dt);
             out.max_friction_iterations = out.max_friction_iterations.max(p);
             let turned =
                 (*self.world.bodies[self.boxes[i].handle].rotation() * s.pose.rotation.inverse()).angle();
@@ -555,6 +586,11 @@ impl World {
             st.exact_work += work;
             st.rotation += turned as f64;
         }
+    }
+
+    /// Phase 4: the wheels' work over the substep, after the contacts.
+    fn robot_work(&self, drive: &RobotDrive, dt: f64) -> f64 {
+        let (fwd, d) = (drive.fwd, &drive.output);
         let rb = &self.world.bodies[self.robot];
         let after = (vec2(rb.linvel()).dot(fwd), rb.angvel() as f64);
         let spec = &self.robot_spec;
@@ -572,8 +608,7 @@ impl World {
                 )
             }
         };
-        out.robot_work += robot::wheel_work_with(spec, forces, before, after, dt);
-        self.record_contacts(out);
+        robot::wheel_work_with(spec, forces, drive.before, after, dt)
     }
 
     /// Sets box `i` up for a solve in its grip: heavy and at rest when held; its real mass and the
@@ -676,92 +711,9 @@ impl World {
                 b.set_angvel(0.0, true);
                 (0.0, 0)
             }
-            Outcome::Free => {
-                // Nothing touches it: the implicit friction step from its start velocity (and any
-                // external force), and the kinematics of a constant friction force over the part
-                // of the substep in which it slid.
-                let (v0, w0) = (vec2(s.linvel), s.angvel as f64);
-                let (vc, wc) = (v0 + bx.user_force * (dt / bx.mass), w0);
-                let fp = footprint_at(&s.pose, bx);
-                let p = friction::project_velocity(&floor, &fp, bx.mass, bx.inertia, vc, wc, dt);
-                let (dv, dw) = (p.v - vc, p.w - wc);
-                let slid = if p.v == DVec2::ZERO && p.w == 0.0 {
-                    // Stopped within the substep: after the fraction of it that the full kinetic
-                    // friction of its motion takes to remove its velocity.
-                    let pressure = bx.mass * friction::GRAVITY / fp.area();
-                    let wr = friction::friction_wrench(&floor, &fp, pressure, vc, wc);
-                    let full = norm3(bx.scaled(wr.force * (dt / bx.mass), wr.torque * dt / bx.inertia));
-                    let used = norm3(bx.scaled(dv, dw));
-                    if full > 0.0 {
-                        (used / full).min(1.0) * dt
-                    } else {
-                        0.0
-                    }
-                } else {
-                    dt
-                };
-                let shift = p.v * dt - dv * (0.5 * slid);
-                let turn = p.w * dt - dw * 0.5 * slid;
-                let pose = Pose::from_parts(
-                    s.pose.translation + vecf(shift),
-                    Rotation::new(turn as f32) * s.pose.rotation,
-                );
-                b.set_position(pose, true);
-                b.set_linvel(vecf(p.v), true);
-                b.set_angvel(p.w as f32, true);
-                bx.grip = bx.grip_of(p.v, p.w);
-                ((bx.kinetic_energy(vc, wc) - bx.kinetic_energy(p.v, p.w)).max(0.0), p.iterations)
-            }
-            Outcome::Split => {
-                // The velocity the contacts gave it (the solve's, less the friction that acted in
-                // it), then the implicit friction step on that.
-                let (v, w) = (vec2(b.linvel()), b.angvel() as f64);
-                let (f, t) = bx.applied;
-                let (vc, wc) = (v - f * (dt / bx.mass), w - t * dt / bx.inertia);
-                let fp = footprint_of(b, bx);
-                let p = friction::project_velocity(&floor, &fp, bx.mass, bx.inertia, vc, wc, dt);
-                if p.v == DVec2::ZERO && p.w == 0.0 && s.linvel == Vector::ZERO && s.angvel == 0.0 {
-                    // Held after all: where it was, at rest.
-                    b.set_position(s.pose, true);
-                    b.set_linvel(Vector::ZERO, true);
-                    b.set_angvel(0.0, true);
-                    bx.grip = Grip::Held;
-                    return (0.0, p.iterations);
-                }
-                let pose = Pose::from_parts(
-                    b.translation() + vecf((p.v - v) * dt),
-                    Rotation::new(((p.w - w) * dt) as f32) * *b.rotation(),
-                );
-                b.set_position(pose, true);
-                b.set_linvel(vecf(p.v), true);
-                b.set_angvel(p.w as f32, true);
-                bx.grip = bx.grip_of(p.v, p.w);
-                bx.applied = (DVec2::ZERO, 0.0);
-                undo_overshoot(bx, b, s, dt);
-                (path_work(&floor, bx, b, s), p.iterations)
-            }
-            Outcome::Contact => {
-                let (v, w) = (vec2(b.linvel()), b.angvel() as f64);
-                let z = bx.scaled(v, w);
-                let (f, t) = bx.applied;
-                let kick = norm3(bx.scaled(f * (dt / bx.mass), t * dt / bx.inertia));
-                if norm3(z) <= PINNED * kick {
-                    // At rest against what it touches, its friction pointing the way it was going.
-                    b.set_linvel(Vector::ZERO, true);
-                    b.set_angvel(0.0, true);
-                } else {
-                    // The next substep's friction direction: this one's end velocity, extrapolated
-                    // by its change over the substep.
-                    let (v0, w0) = (vec2(s.linvel), s.angvel as f64);
-                    let next = bx.grip_of(v * 2.0 - v0, 2.0 * w - w0);
-                    bx.grip = match next {
-                        Grip::Sliding(nd) if nd[0] * z[0] + nd[1] * z[1] + nd[2] * z[2] > 0.0 => next,
-                        _ => bx.grip_of(v, w),
-                    };
-                }
-                undo_overshoot(bx, b, s, dt);
-                (path_work(&floor, bx, b, s), 0)
-            }
+            Outcome::Free => settle_free(&floor, bx, b, s, dt),
+            Outcome::Split => settle_split(&floor, bx, b, s, dt),
+            Outcome::Contact => settle_contact(&floor, bx, b, s, dt),
         }
     }
 
@@ -801,6 +753,96 @@ impl World {
         let other = if pair.collider1 == me { pair.collider2 } else { pair.collider1 };
         self.world.colliders.get(other).map_or(0, |c| c.user_data)
     }
+}
+
+/// Settles a box that touched nothing in the solve.
+fn settle_free(floor: &Floor, bx: &mut BoxBody, b: &mut RigidBody, s: &Saved, dt: f64) -> (f64, u32) {
+    // Nothing touches it: the implicit friction step from its start velocity (and any
+    // external force), and the kinematics of a constant friction force over the part
+    // of the substep in which it slid.
+    let (v0, w0) = (vec2(s.linvel), s.angvel as f64);
+    let (vc, wc) = (v0 + bx.user_force * (dt / bx.mass), w0);
+    let fp = footprint_at(&s.pose, bx);
+    let p = friction::project_velocity(floor, &fp, bx.mass, bx.inertia, vc, wc, dt);
+    let (dv, dw) = (p.v - vc, p.w - wc);
+    let slid = if p.v == DVec2::ZERO && p.w == 0.0 {
+        // Stopped within the substep: after the fraction of it that the full kinetic
+        // friction of its motion takes to remove its velocity.
+        let pressure = bx.mass * friction::GRAVITY / fp.area();
+        let wr = friction::friction_wrench(floor, &fp, pressure, vc, wc);
+        let full = norm3(bx.scaled(wr.force * (dt / bx.mass), wr.torque * dt / bx.inertia));
+        let used = norm3(bx.scaled(dv, dw));
+        if full > 0.0 {
+            (used / full).min(1.0) * dt
+        } else {
+            0.0
+        }
+    } else {
+        dt
+    };
+    let shift = p.v * dt - dv * (0.5 * slid);
+    let turn = p.w * dt - dw * 0.5 * slid;
+    let pose =
+        Pose::from_parts(s.pose.translation + vecf(shift), Rotation::new(turn as f32) * s.pose.rotation);
+    b.set_position(pose, true);
+    b.set_linvel(vecf(p.v), true);
+    b.set_angvel(p.w as f32, true);
+    bx.grip = bx.grip_of(p.v, p.w);
+    ((bx.kinetic_energy(vc, wc) - bx.kinetic_energy(p.v, p.w)).max(0.0), p.iterations)
+}
+
+/// Settles a box at the edge of static friction: friction acts on the solve's contact impulses.
+fn settle_split(floor: &Floor, bx: &mut BoxBody, b: &mut RigidBody, s: &Saved, dt: f64) -> (f64, u32) {
+    // The velocity the contacts gave it (the solve's, less the friction that acted in
+    // it), then the implicit friction step on that.
+    let (v, w) = (vec2(b.linvel()), b.angvel() as f64);
+    let (f, t) = bx.applied;
+    let (vc, wc) = (v - f * (dt / bx.mass), w - t * dt / bx.inertia);
+    let fp = footprint_of(b, bx);
+    let p = friction::project_velocity(floor, &fp, bx.mass, bx.inertia, vc, wc, dt);
+    if p.v == DVec2::ZERO && p.w == 0.0 && s.linvel == Vector::ZERO && s.angvel == 0.0 {
+        // Held after all: where it was, at rest.
+        b.set_position(s.pose, true);
+        b.set_linvel(Vector::ZERO, true);
+        b.set_angvel(0.0, true);
+        bx.grip = Grip::Held;
+        return (0.0, p.iterations);
+    }
+    let pose = Pose::from_parts(
+        b.translation() + vecf((p.v - v) * dt),
+        Rotation::new(((p.w - w) * dt) as f32) * *b.rotation(),
+    );
+    b.set_position(pose, true);
+    b.set_linvel(vecf(p.v), true);
+    b.set_angvel(p.w as f32, true);
+    bx.grip = bx.grip_of(p.v, p.w);
+    bx.applied = (DVec2::ZERO, 0.0);
+    undo_overshoot(bx, b, s, dt);
+    (path_work(floor, bx, b, s), p.iterations)
+}
+
+/// Settles a box that slid in contact with something.
+fn settle_contact(floor: &Floor, bx: &mut BoxBody, b: &mut RigidBody, s: &Saved, dt: f64) -> (f64, u32) {
+    let (v, w) = (vec2(b.linvel()), b.angvel() as f64);
+    let z = bx.scaled(v, w);
+    let (f, t) = bx.applied;
+    let kick = norm3(bx.scaled(f * (dt / bx.mass), t * dt / bx.inertia));
+    if norm3(z) <= PINNED * kick {
+        // At rest against what it touches, its friction pointing the way it was going.
+        b.set_linvel(Vector::ZERO, true);
+        b.set_angvel(0.0, true);
+    } else {
+        // The next substep's friction direction: this one's end velocity, extrapolated
+        // by its change over the substep.
+        let (v0, w0) = (vec2(s.linvel), s.angvel as f64);
+        let next = bx.grip_of(v * 2.0 - v0, 2.0 * w - w0);
+        bx.grip = match next {
+            Grip::Sliding(nd) if nd[0] * z[0] + nd[1] * z[1] + nd[2] * z[2] > 0.0 => next,
+            _ => bx.grip_of(v, w),
+        };
+    }
+    undo_overshoot(bx, b, s, dt);
+    (path_work(floor, bx, b, s), 0)
 }
 
 /// Kinetic friction can stop a box but not carry it backwards. rapier integrates a pose under the
