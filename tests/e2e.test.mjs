@@ -1,9 +1,11 @@
 // End to end in a real browser: headless Chromium (Debian's package) driven by playwright-core,
-// against the lab served on 127.0.0.1. Run by node's test runner from tests/ (see test.sh).
+// against the lab served on 127.0.0.1. Run by node's test runner from tests/ (see test.sh). Each
+// dead end that a teacher hit in the lab before (issue 11) has a test here; screenshots at desktop
+// and phone sizes are written to tests/screenshots/.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -15,17 +17,13 @@ const URL = `http://127.0.0.1:${PORT}/web/`;
 
 let server;
 let browser;
-let page;
-const consoleErrors = [];
 
 before(async () => {
-  server = spawn('python3', ['-m', 'http.server', String(PORT), '--bind', '127.0.0.1', '--directory', ROOT], {
-    stdio: 'ignore',
-  });
+  mkdirSync(SHOTS, { recursive: true });
+  server = spawn('python3', ['-m', 'http.server', String(PORT), '--bind', '127.0.0.1', '--directory', ROOT], { stdio: 'ignore' });
   for (let i = 0; i < 100; i++) {
     try {
-      const r = await fetch(URL);
-      if (r.ok) break;
+      if ((await fetch(URL)).ok) break;
     } catch {
       await new Promise((r) => setTimeout(r, 100));
     }
@@ -35,13 +33,6 @@ before(async () => {
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
       '--disable-component-update', '--disable-sync', '--disable-quic', '--no-first-run'],
   });
-  page = await browser.newPage({ viewport: { width: 1280, height: 1300 } });
-  page.on('console', (msg) => {
-    if (msg.type() === 'error' || msg.type() === 'warning') consoleErrors.push(msg.text());
-  });
-  page.on('pageerror', (err) => consoleErrors.push(String(err)));
-  await page.goto(URL);
-  await page.waitForFunction(() => window.pushworkLab && window.pushworkLab.panes.length === 2, null, { timeout: 30000 });
 });
 
 after(async () => {
@@ -49,67 +40,435 @@ after(async () => {
   if (server) server.kill();
 });
 
-test('the page loads without console errors and shows no error', async () => {
-  assert.deepEqual(consoleErrors, []);
-  assert.equal(await page.isVisible('#error'), false);
+/** A fresh page on the lab (optionally with a hash), ready, collecting console errors. */
+async function open(hash = '', viewport = { width: 1280, height: 800 }) {
+  const page = await browser.newPage({ viewport });
+  const errors = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error' || m.type() === 'warning') errors.push(m.text());
+  });
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(URL + hash);
+  await page.waitForFunction(() => window.pushworkLab && window.pushworkLab.ready, null, { timeout: 30000 });
+  page.errors = errors;
+  return page;
+}
+
+const lab = (page, fn, arg) => page.evaluate(fn, arg);
+const t = (page) => lab(page, () => window.pushworkLab.lab.t);
+const robot = async (page, side = 'a') => (await page.getAttribute(`#canvas-${side}`, 'data-robot')).split(',').map(Number);
+const errorText = async (page) => ((await page.isVisible('#error')) ? page.textContent('#error') : '');
+
+async function fan(page) {
+  await page.waitForFunction(() => window.pushworkLab.fanDone > 0 && window.pushworkLab.fanDone === window.pushworkLab.fanJob, null, { timeout: 60000 });
+  return lab(page, () => window.pushworkLab.fan);
+}
+
+async function playToEnd(page) {
+  await page.selectOption('#speed', '1000');
+  await page.click('#play');
+  await page.waitForFunction(() => {
+    const l = window.pushworkLab.lab;
+    return l.over && l.t >= l.recorded && !window.pushworkLab.playing;
+  }, null, { timeout: 60000 });
+}
+
+async function shot(page, name) {
+  const file = path.join(SHOTS, name);
+  await page.screenshot({ path: file });
+  console.log(`screenshot: ${file}`);
+}
+
+test('the page loads without errors, with Play and both panes above the fold at 1280x800', async () => {
+  const page = await open();
+  assert.equal(await errorText(page), '');
   const wasm = await page.evaluate(async () => (await fetch('../pkg/pushwork_bg.wasm')).headers.get('content-type'));
   assert.equal(wasm, 'application/wasm');
+  for (const sel of ['#play', '#canvas-a', '#canvas-b']) {
+    const b = await page.locator(sel).boundingBox();
+    assert.ok(b && b.y >= 0 && b.y + b.height <= 800, `${sel} is not above the fold: ${JSON.stringify(b)}`);
+  }
+  await fan(page);
+  await shot(page, 'desktop-friction.png');
+  assert.deepEqual(page.errors, []);
+  await page.close();
 });
 
-test('the shipped cost-aware policy pushes the box to the goal (friction task)', async () => {
-  await page.selectOption('#policy-a', 'pushing-running');
-  await page.check('#fast');
+test('the default friction side-by-side differs: the no-cost box paths cross more of the rough band', async () => {
+  const page = await open();
+  const f = await fan(page);
+  assert.ok(f.a.success >= 0.8, `the budget policy succeeds in ${f.a.success} of the sampled episodes`);
+  assert.ok(f.b.rough >= 1.5 * f.a.rough, `rough-band path: A ${f.a.rough.toFixed(2)} m, B ${f.b.rough.toFixed(2)} m`);
+  const labels = await page.$$eval('#policy-a, #policy-b', (ss) => ss.map((s) => s.selectedOptions[0].textContent));
+  assert.match(labels[0], /budget/);
+  assert.match(labels[1], /no physical cost/);
+  // The paper's variant is one click away.
+  const options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
+  assert.ok(options.some((o) => /paper/.test(o)), options.join(' | '));
+  await playToEnd(page);
+  const status = await page.textContent('#status-a');
+  assert.match(status, /Success|Time|Ended/);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('the default mass side-by-side differs: one policy takes the heavy box, the other the light one', async () => {
+  const page = await open();
+  await page.selectOption('#task', 'mass-near');
+  const f = await fan(page);
+  assert.ok(Math.abs(f.a.heavy - f.b.heavy) >= 0.5, `heavy-box share: A ${f.a.heavy}, B ${f.b.heavy}`);
+  assert.ok(f.a.success >= 0.8 && f.b.success >= 0.8, `success A ${f.a.success}, B ${f.b.success}`);
+  await playToEnd(page);
+  await shot(page, 'desktop-mass.png');
+  const statuses = [await page.textContent('#status-a'), await page.textContent('#status-b')];
+  assert.ok(statuses.some((s) => /10 kg/.test(s)) && statuses.some((s) => /50 kg/.test(s)), statuses.join(' | '));
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('bands are coloured by their mu, with a legend: swapping mu swaps the colours', async () => {
+  const page = await open();
+  const colours = () => page.evaluate(() => {
+    const c = document.getElementById('canvas-a');
+    const ctx = c.getContext('2d');
+    const px = (fx, fy) => Array.from(ctx.getImageData(Math.round(c.width * fx), Math.round(c.height * fy), 1, 1).data.slice(0, 3));
+    return { low: px(0.12, 0.8), high: px(0.12, 0.12) };
+  });
+  const before = await colours();
+  await page.fill('#mu-below', '0.8');
+  await page.fill('#mu-above', '0.2');
+  await page.click('#apply');
+  const afterSwap = await colours();
+  assert.deepEqual(afterSwap.low, before.high);
+  assert.deepEqual(afterSwap.high, before.low);
+  assert.notDeepEqual(before.low, before.high);
+  await page.close();
+});
+
+test('dead end: mu = -1 is refused with a message, and Play and Step keep working', async () => {
+  const page = await open();
+  await page.fill('#mu-below', '-1');
+  await page.click('#apply');
+  assert.match(await errorText(page), /mu below/);
+  const mu = () => lab(page, () => window.pushworkLab.lab.panes.map((p) => p.env.config().floor.muBelow));
+  assert.deepEqual(await mu(), [0.2, 0.2]);
+  const r0 = await robot(page);
   await page.click('#play');
-  await page.waitForFunction(() => document.getElementById('status-a').textContent.includes('success'), null, { timeout: 60000 });
-  await page.uncheck('#fast');
-  mkdirSync(SHOTS, { recursive: true });
-  await page.screenshot({ path: path.join(SHOTS, 'friction.png'), fullPage: true });
-  console.log(`screenshot: ${path.join(SHOTS, 'friction.png')}`);
+  await page.waitForFunction(() => window.pushworkLab.lab.t >= 5, null, { timeout: 10000 });
+  await page.click('#play');
+  const r1 = await robot(page);
+  assert.ok(r1[0] > r0[0], `the robot moved: ${r0} -> ${r1}`);
+  await page.fill('#mu-below', '0.5');
+  await page.click('#apply');
+  assert.deepEqual(await mu(), [0.5, 0.5]);
+  await page.click('#step');
+  assert.equal(await t(page), 1);
+  assert.equal(await lab(page, () => document.getElementById('play').textContent.includes('Play')), true);
+  // A NaN mass and a mass count that does not fit are refused too.
+  await page.fill('#masses', 'ten');
+  await page.click('#apply');
+  assert.match(await errorText(page), /mass/);
+  assert.deepEqual(page.errors, []);
+  await page.close();
 });
 
-test('keyboard driving moves the robot', async () => {
-  await page.selectOption('#policy-a', 'keyboard');
-  await page.click('#reset');
-  const before = (await page.getAttribute('#canvas-a', 'data-robot')).split(',').map(Number);
-  await page.focus('#canvas-a');
-  for (let i = 0; i < 12; i++) await page.keyboard.press('ArrowUp');
-  const afterFwd = (await page.getAttribute('#canvas-a', 'data-robot')).split(',').map(Number);
-  assert.ok(afterFwd[0] > before[0] + 0.2, `robot x ${before[0]} -> ${afterFwd[0]}`);
-  for (let i = 0; i < 6; i++) await page.keyboard.press('ArrowLeft');
-  const afterTurn = (await page.getAttribute('#canvas-a', 'data-robot')).split(',').map(Number);
-  assert.ok(afterTurn[2] > afterFwd[2] + 0.3, `heading ${afterFwd[2]} -> ${afterTurn[2]}`);
-});
-
-test('a short training in the worker updates the learning curve', async () => {
-  await page.fill('#train-steps', '8192');
-  await page.click('#train-start');
-  await page.waitForFunction(() => Number(document.getElementById('chart-train').dataset.points || 0) >= 2, null, { timeout: 120000 });
-  await page.waitForFunction(() => document.getElementById('train-status').textContent.startsWith('done'), null, { timeout: 120000 });
-  const options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.value));
-  assert.ok(options.includes('trained'));
-});
-
-test('importing a malformed policy shows an error in the page', async () => {
+test('dead end: an imported policy survives a task switch; selects never go blank; Play works', async () => {
+  const page = await open();
+  const text = readFileSync(path.join(ROOT, 'web/policies/friction-none.json'));
+  await page.setInputFiles('#import', { name: 'mine.json', mimeType: 'application/json', buffer: text });
+  await page.waitForFunction(() => document.getElementById('policy-a').value.startsWith('imported'));
+  await page.selectOption('#task', 'mass-near');
+  await page.waitForFunction(() => window.pushworkLab.lab.scene.task === 'mass-near');
+  for (const s of ['a', 'b']) {
+    const v = await page.$eval(`#policy-${s}`, (e) => e.value);
+    assert.ok(v, `the ${s} select is blank`);
+  }
+  await page.click('#step');
+  assert.equal(await t(page), 1);
+  assert.equal(await errorText(page), '');
+  await page.selectOption('#task', 'friction');
+  const options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
+  assert.ok(options.some((o) => o.includes('imported: mine.json')), options.join(' | '));
+  // A bad file is refused with its name and the reason, and nothing is lost.
   await page.setInputFiles('#import', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format": "nope"') });
   await page.waitForSelector('#error', { state: 'visible' });
-  const text = await page.textContent('#error');
-  assert.match(text, /cannot import bad\.json/);
-  // The page still works afterwards.
-  await page.click('#reset');
-  await page.click('#step');
+  assert.match(await errorText(page), /cannot import bad\.json/i);
+  const after = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
+  assert.ok(after.some((o) => o.includes('imported: mine.json')));
+  await page.close();
 });
 
-test('the mass task runs and renders', async () => {
+test('dead end: Stop keeps the panes and names the partial policy; a training finished after a task switch is kept; an import overwrites nothing', async () => {
+  const page = await open();
+  const leftBefore = await page.$eval('#policy-a', (e) => e.value);
+  await page.selectOption('#train-cost', 'none');
+  await page.selectOption('#train-steps', '100000');
+  await page.click('#train-start');
+  await page.waitForFunction(() => window.pushworkLab.trainCurve.length >= 2, null, { timeout: 60000 });
+  await page.click('#train-stop');
+  await page.waitForFunction(() => /Stopped/.test(document.getElementById('train-status').textContent), null, { timeout: 60000 });
+  assert.equal(await page.$eval('#policy-a', (e) => e.value), leftBefore);
+  let options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
+  assert.ok(options.some((o) => /stopped at/.test(o)), options.join(' | '));
+  assert.ok(!/NaN/.test(await page.textContent('#train-status')));
+  assert.ok(await page.evaluate(() => Number(document.getElementById('chart-train').dataset.points) >= 2));
+  // Train again and switch the task while it runs.
+  await page.click('#train-start');
+  await page.waitForFunction(() => window.pushworkLab.trainCurve.length >= 1, null, { timeout: 60000 });
   await page.selectOption('#task', 'mass');
-  await page.waitForFunction(() => window.pushworkLab.task === 'mass' && window.pushworkLab.panes[0].env.config().boxes.length === 2);
-  await page.selectOption('#policy-a', 'pushing-running');
-  await page.check('#fast');
+  await page.waitForFunction(() => /Done/.test(document.getElementById('train-status').textContent), null, { timeout: 180000 });
+  assert.match(await page.textContent('#train-status'), /friction/);
+  assert.ok(!/NaN/.test(await page.textContent('#train-status')));
+  await page.selectOption('#task', 'friction');
+  const text = readFileSync(path.join(ROOT, 'web/policies/friction-none.json'));
+  await page.setInputFiles('#import', { name: 'other.json', mimeType: 'application/json', buffer: text });
+  await page.waitForFunction(() => document.getElementById('policy-a').value.startsWith('imported'));
+  options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
+  assert.equal(options.filter((o) => o.startsWith('trained')).length, 2, options.join(' | '));
+  assert.ok(options.some((o) => o.includes('imported: other.json')));
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('dead end: keyboard driving takes the focus off the select, steps on key presses, and follows held keys in real time', async () => {
+  const page = await open();
+  await page.selectOption('#policy-a', 'keyboard');
+  const r0 = await robot(page);
+  for (let i = 0; i < 10; i++) await page.keyboard.press('ArrowUp');
+  assert.equal(await page.$eval('#policy-a', (e) => e.value), 'keyboard');
+  assert.equal(await t(page), 10);
+  const r1 = await robot(page);
+  assert.ok(r1[0] > r0[0] + 0.2, `forward: ${r0} -> ${r1}`);
+  for (let i = 0; i < 6; i++) await page.keyboard.press('ArrowLeft');
+  const r2 = await robot(page);
+  assert.ok(r2[2] > r1[2] + 0.3, `turned: ${r1[2]} -> ${r2[2]}`);
+  // Playing: the held key drives at the robot's clock, and without a key the robot stops.
+  await page.selectOption('#speed', '10');
   await page.click('#play');
-  await page.waitForFunction(() => window.pushworkLab.panes.every((p) => p.over), null, { timeout: 60000 });
-  await page.uncheck('#fast');
+  await page.keyboard.down('ArrowUp');
+  await page.waitForTimeout(1000);
+  await page.keyboard.up('ArrowUp');
+  const r3 = await robot(page);
+  const steps = await t(page);
+  assert.ok(Math.hypot(r3[0] - r2[0], r3[1] - r2[1]) > 0.15, `held forward: ${r2} -> ${r3}`);
+  assert.ok(steps < 60, `real time: ${steps} steps after about 1 s of play`);
+  await page.waitForTimeout(500);
+  const r4 = await robot(page);
+  await page.waitForTimeout(500);
+  const r5 = await robot(page);
+  assert.ok(Math.hypot(r5[0] - r4[0], r5[1] - r4[1]) < 0.02, 'without a key the robot stops');
+  await page.close();
+});
+
+test('dead end: the configuration control shows only where there are configurations, and changes both panes', async () => {
+  const page = await open();
+  assert.equal(await page.isVisible('#configuration'), false);
+  await page.selectOption('#task', 'mass');
+  await page.waitForFunction(() => window.pushworkLab.lab.scene.task === 'mass');
+  assert.equal(await page.isVisible('#configuration'), true);
+  await page.selectOption('#policy-a', 'keyboard');
+  await page.selectOption('#configuration', '3');
+  const frames = await lab(page, () => window.pushworkLab.lab.panes.map((p) => Array.from(p.env.frame()).map((x) => x.toFixed(3))));
+  assert.deepEqual(frames[0], frames[1]);
+  const cfg3 = frames[0];
+  await page.selectOption('#configuration', '0');
+  const frames0 = await lab(page, () => window.pushworkLab.lab.panes.map((p) => Array.from(p.env.frame()).map((x) => x.toFixed(3))));
+  assert.deepEqual(frames0[0], frames0[1]);
+  assert.notDeepEqual(frames0[0], cfg3);
+  await page.close();
+});
+
+test('dead end: evaluation runs in a worker (the page keeps drawing) and honours the physics edits', async () => {
+  const page = await open();
+  await fan(page);
+  await page.evaluate(() => {
+    window.frames_ = 0;
+    const count = () => {
+      window.frames_ += 1;
+      requestAnimationFrame(count);
+    };
+    requestAnimationFrame(count);
+  });
+  await page.fill('#eval-episodes', '200');
+  const f0 = await page.evaluate(() => window.frames_);
   await page.click('#evaluate');
-  await page.waitForFunction(() => document.getElementById('eval-status').textContent.includes('success'), null, { timeout: 60000 });
-  await page.screenshot({ path: path.join(SHOTS, 'mass.png'), fullPage: true });
-  console.log(`screenshot: ${path.join(SHOTS, 'mass.png')}`);
-  assert.deepEqual(consoleErrors, []);
+  await page.waitForFunction(() => /success/.test(document.getElementById('eval-status').textContent), null, { timeout: 120000 });
+  const f1 = await page.evaluate(() => window.frames_);
+  const seconds = Number((await page.textContent('#eval-status')).match(/([\d.]+) s\.\)/)[1]);
+  assert.ok(f1 - f0 >= 5 * seconds, `${f1 - f0} frames drawn during a ${seconds} s evaluation`);
+  const energy = async () => Number((await page.textContent('#eval-status')).match(/B \(.*?\): success [\d.]+, ([\d.]+) J/)[1]);
+  const e0 = await energy();
+  await page.fill('#mu-below', '0.2');
+  await page.fill('#mu-above', '0.2');
+  await page.click('#apply');
+  await page.fill('#eval-episodes', '30');
+  await page.click('#evaluate');
+  await page.waitForFunction((s) => /success/.test(document.getElementById('eval-status').textContent) && !document.getElementById('eval-status').textContent.includes(`${s} s.)`), seconds, { timeout: 60000 });
+  const e1 = await energy();
+  assert.ok(e1 < 0.8 * e0, `on an all-slippery floor the evaluation spends ${e1} J, against ${e0} J on the default floor`);
+  assert.ok(await page.evaluate(() => Number(document.getElementById('chart-hist').dataset.bars) > 0));
+  await page.close();
+});
+
+test('an evaluation with no successes says so, never NaN', async () => {
+  const page = await open('#task=mass-near&masses=1000,1000');
+  await page.fill('#eval-episodes', '4');
+  await page.click('#evaluate');
+  await page.waitForFunction(() => /success/.test(document.getElementById('eval-status').textContent), null, { timeout: 120000 });
+  const s = await page.textContent('#eval-status');
+  assert.match(s, /no successes/);
+  assert.ok(!/NaN/.test(s), s);
+  await page.close();
+});
+
+test('playback runs at the robot clock; Back and the timeline replay the episode exactly', async () => {
+  const page = await open();
+  await page.selectOption('#speed', '10');
+  await page.click('#play');
+  await page.waitForTimeout(2000);
+  await page.click('#play');
+  const n = await t(page);
+  assert.ok(n >= 10 && n <= 32, `${n} steps in 2 s at 10 steps per second`);
+  const poses = [];
+  await page.click('#reset');
+  for (let k = 0; k < 12; k++) {
+    poses.push(await robot(page, 'b'));
+    await page.click('#step');
+  }
+  await page.click('#back');
+  assert.equal(await t(page), 11);
+  assert.deepEqual(await robot(page, 'b'), poses[11]);
+  await page.$eval('#timeline', (e) => {
+    e.value = '4';
+    e.dispatchEvent(new Event('input'));
+  });
+  assert.equal(await t(page), 4);
+  assert.deepEqual(await robot(page, 'b'), poses[4]);
+  await page.keyboard.press('.');
+  assert.equal(await t(page), 5);
+  assert.deepEqual(await robot(page, 'b'), poses[5]);
+  await page.close();
+});
+
+test('dragging the box sets a new start in both panes, kept in the URL', async () => {
+  const page = await open();
+  await fan(page);
+  const canvas = page.locator('#canvas-a');
+  const box = await canvas.boundingBox();
+  const screen = await lab(page, () => {
+    const l = window.pushworkLab;
+    const f = Array.from(l.lab.panes[0].env.frame());
+    const r = l.renderers.a;
+    // Find the canvas point of the box centre by searching worldAt (the inverse transform).
+    const c = document.getElementById('canvas-a');
+    let best = null;
+    for (let x = 0; x < c.clientWidth; x += 2) {
+      for (let y = 0; y < c.clientHeight; y += 2) {
+        const [wx, wy] = r.worldAt(x, y);
+        const d = Math.hypot(wx - f[3], wy - f[4]);
+        if (!best || d < best.d) best = { x, y, d };
+      }
+    }
+    return best;
+  });
+  await page.mouse.move(box.x + screen.x, box.y + screen.y);
+  await page.mouse.down();
+  await page.mouse.move(box.x + screen.x, box.y + screen.y - 60, { steps: 8 });
+  await page.mouse.up();
+  const frames = await lab(page, () => window.pushworkLab.lab.panes.map((p) => Array.from(p.env.frame())));
+  assert.ok(frames[0][4] > -0.1, `the box moved up to y = ${frames[0][4]}`);
+  assert.deepEqual(frames[0].slice(3, 6), frames[1].slice(3, 6));
+  const hash = await page.evaluate(() => location.hash);
+  assert.match(hash, /boxes=/);
+  const again = await open(hash);
+  const f2 = await lab(again, () => Array.from(window.pushworkLab.lab.panes[0].env.frame()));
+  assert.ok(Math.abs(f2[4] - frames[0][4]) < 0.01, `the link restores the dragged start: ${f2[4]} vs ${frames[0][4]}`);
+  await again.close();
+  await page.close();
+});
+
+test('the URL carries the scene, and a bad URL says which parameter is wrong', async () => {
+  const page = await open('#task=mass&seed=3&config=2&masses=200,10&drive=servo');
+  const scene = await lab(page, () => window.pushworkLab.lab.scene);
+  assert.equal(scene.task, 'mass');
+  assert.equal(scene.seed, 3);
+  assert.equal(scene.configuration, 2);
+  assert.deepEqual(scene.edits.masses, [200, 10]);
+  assert.equal(scene.edits.drive, 'servo');
+  assert.equal(await page.$eval('#configuration', (e) => e.value), '2');
+  assert.equal(await errorText(page), '');
+  const bad = await open('#task=nope&seed=-1&muBelow=abc');
+  const text = await errorText(bad);
+  assert.match(text, /task/);
+  assert.match(text, /seed/);
+  assert.match(text, /muBelow/);
+  assert.equal(await lab(bad, () => window.pushworkLab.lab.scene.task), 'friction');
+  await bad.close();
+  await page.close();
+});
+
+test('accessibility: live statuses, text alternatives, shortcuts on the page, label contrast of at least 4.5:1', async () => {
+  const page = await open();
+  await fan(page);
+  for (const id of ['status-a', 'status-b', 'fan-a', 'train-status', 'eval-status']) {
+    assert.equal(await page.getAttribute(`#${id}`, 'aria-live'), 'polite', id);
+  }
+  await page.click('#step');
+  for (const id of ['canvas-a', 'canvas-b', 'chart-step', 'chart-energy']) {
+    const label = await page.getAttribute(`#${id}`, 'aria-label');
+    assert.ok(label && label.length > 20, `${id}: ${label}`);
+  }
+  assert.match(await page.textContent('#keys'), /Space.*play/);
+  const ratios = await page.evaluate(() => {
+    const lum = (rgb) => {
+      const c = rgb.match(/\d+(\.\d+)?/g).slice(0, 3).map((v) => Number(v) / 255).map((v) => (v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4));
+      return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    };
+    const bg = (el) => {
+      for (let e = el; e; e = e.parentElement) {
+        const c = getComputedStyle(e).backgroundColor;
+        if (c && !c.startsWith('rgba(0, 0, 0, 0)')) return c;
+      }
+      return 'rgb(255, 255, 255)';
+    };
+    const out = {};
+    for (const sel of ['.keys', '.fan', 'figcaption', 'fieldset label', '.readout th', '.status', 'footer', 'legend', '.pane-head label']) {
+      const el = document.querySelector(sel);
+      const [a, b] = [lum(getComputedStyle(el).color), lum(bg(el))];
+      out[sel] = (Math.max(a, b) + 0.05) / (Math.min(a, b) + 0.05);
+    }
+    return out;
+  });
+  for (const [sel, r] of Object.entries(ratios)) assert.ok(r >= 4.5, `${sel}: contrast ${r.toFixed(2)}`);
+  // Series are told apart by more than colour: pane B is dashed, with square markers.
+  assert.notEqual(await page.$eval('#pane-a', (e) => getComputedStyle(e).borderTopStyle), await page.$eval('#pane-b', (e) => getComputedStyle(e).borderTopStyle));
+  await page.close();
+});
+
+test('phone 390x844: the panes side by side, touch driving, readable text', async () => {
+  const page = await open('', { width: 390, height: 844 });
+  const a = await page.locator('#canvas-a').boundingBox();
+  const b = await page.locator('#canvas-b').boundingBox();
+  assert.ok(a.x + a.width <= b.x + 1 && b.x + b.width <= 390 + 1, `side by side: ${JSON.stringify([a, b])}`);
+  assert.ok(a.y + a.height <= 844 && b.y + b.height <= 844, 'both panes above the fold');
+  const play = await page.locator('#play').boundingBox();
+  assert.ok(play.y + play.height <= 844);
+  const small = await page.evaluate(() => [...document.querySelectorAll('body *')]
+    .filter((e) => e.offsetParent && e.childNodes.length && [...e.childNodes].some((n) => n.nodeType === 3 && n.textContent.trim()))
+    .map((e) => [e.tagName, parseFloat(getComputedStyle(e).fontSize)])
+    .filter(([, s]) => s < 11));
+  assert.deepEqual(small, []);
+  await fan(page);
+  await shot(page, 'phone-friction.png');
+  await page.selectOption('#policy-a', 'keyboard');
+  assert.equal(await page.isVisible('#pad-a'), true);
+  const r0 = await robot(page);
+  for (let i = 0; i < 5; i++) await page.click('#pad-a button[data-action="0"]');
+  const r1 = await robot(page);
+  assert.ok(r1[0] > r0[0] + 0.1, `touch forward: ${r0} -> ${r1}`);
+  await page.selectOption('#task', 'mass-near');
+  await fan(page);
+  await shot(page, 'phone-mass.png');
+  assert.deepEqual(page.errors, []);
+  await page.close();
 });
