@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up whatever is missing (wasm32 target, wasm-bindgen-cli at the version in Cargo.lock,
-# wasm-pack), builds pkg/, and serves the browser lab on 127.0.0.1.
+# wasm-pack, the npm packages with binaryen's wasm-opt), builds pkg/, and serves the browser lab
+# on 127.0.0.1.
 # Usage: ./run.sh [port]   (default 8000)
 set -euo pipefail
 cd "$(dirname "$0")"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test of pushwork: formatting, lints, the wasm32 build, the Rust tests, the wasm
-# facade under Node, and the browser lab end to end in headless Chromium. Installs what is
-# missing first (wasm32 target, wasm-bindgen-cli, wasm-pack, chromium, the npm packages).
+# facade under Node, the npm package, the static site, the browser lab end to end in headless
+# Chromium, and the Python package. Installs what is missing first (wasm32 target,
+# wasm-bindgen-cli, wasm-pack, chromium, the npm packages with binaryen, the Python venv).
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/setup.sh
@@ -23,6 +24,11 @@ cargo test --locked
 echo "== wasm-pack test --node"
 wasm-pack test --node crate --release
 build_pkg
+echo "== the JS boundary under random values, the npm package, the README's JS, the embed page"
+(cd tests && node --test boundary.test.mjs package.test.mjs readme.test.mjs embed.test.mjs)
+echo "== the static site (dist/ served alone)"
+SKIP_PACKAGE=1 scripts/static-site.sh
+(cd tests && node --test static.test.mjs)
 echo "== end to end in headless Chromium"
 (cd tests && node --test e2e.test.mjs)
 echo "== the Python package (maturin wheel, Gymnasium, the Ray grid)"

@@ -34,10 +34,10 @@ setup_wasm_tools() {
 }
 
 build_pkg() {
-    # +simd128 comes from .cargo/config.toml; wasm-opt is off in crate/Cargo.toml (Debian's
-    # binaryen breaks the module).
-    echo "== building pkg/ with wasm-pack"
-    wasm-pack build crate --target web --out-dir ../pkg --release --no-opt >/dev/null
+    # pkg/ as the npm package: wasm-pack (+simd128 from .cargo/config.toml, without wasm-pack's
+    # own wasm-opt: Debian's binaryen breaks the module), then npm's binaryen wasm-opt, cached
+    # (scripts/wasm-opt.sh), the golden-digest check, README, LICENSE, the Node entry, policies.
+    "$(dirname "${BASH_SOURCE[0]}")/package.sh"
 }
 
 setup_chromium() {

@@ -1,7 +1,7 @@
 //! The wasm facade under Node (`wasm-pack test --node crate`): the API, a table of bad inputs
 //! (each followed by a call that must still work), policy round trip, a short training with save
 //! and resume, and the core's golden rollout digests, which must equal the native ones bit for
-//! bit. (The JS side of the boundary, with random values of every type, is `tests/api.test.mjs`.)
+//! bit. (The JS side of the boundary, with random values of every type, is `tests/boundary.test.mjs`.)
 #![cfg(target_arch = "wasm32")]
 
 use pushwork::web::env::JsEnv;
@@ -160,4 +160,55 @@ fn golden_digests_match_native() {
         GOLDEN_FRICTION
     );
     assert_eq!(rollout_digest(s("mass"), s("pushing-running"), n(7.0), n(3000.0)).unwrap(), GOLDEN_MASS);
+}
+
+/// A JS value made by a snippet of JS.
+fn js(body: &str) -> JsValue {
+    js_sys::Function::new_no_args(body).call0(&JsValue::NULL).unwrap()
+}
+
+#[wasm_bindgen_test]
+fn hostile_values_are_refused_and_leave_the_objects_usable() {
+    let mut env = JsEnv::new(s("friction"), JsValue::UNDEFINED).unwrap();
+    env.reset(n(0.0), JsValue::UNDEFINED).unwrap();
+    let hostile = [
+        "return { get robot() { throw new Error('getter') } }",
+        "return new Proxy({}, { ownKeys() { throw new Error('ownKeys') } })",
+        "return new Proxy({}, { getPrototypeOf() { throw new Error('proto') } })",
+        "const r = Proxy.revocable({}, {}); r.revoke(); return r.proxy",
+        "const o = {}; o.boxes = o; return o",
+        "return { boxes: new Array(100000).fill(new Array(100000).fill(0)) }",
+        "return Object.create(new Float32Array(8))",
+    ];
+    for body in hostile {
+        let e = env.place(js(body)).map_err(message).err().unwrap_or_default();
+        assert!(!e.is_empty(), "{body} is refused with a message");
+        // The env was borrowed during the call; a throw inside must not leave it borrowed.
+        assert!(env.step(n(3.0)).is_ok(), "env usable after {body}: {e}");
+    }
+    let mut p = small_trainer().policy().unwrap();
+    for body in [
+        "return Object.create(new Float32Array(8))",
+        "return new Proxy([1, 2], { get() { throw new Error('get') } })",
+    ] {
+        assert!(p.act(js(body)).is_err(), "{body}");
+        assert!(p.act(JsValue::from(js_sys::Float32Array::from(&[0.0f32; 8][..]))).is_ok());
+    }
+    // A trainer whose updates would take hours in the page is refused before it is built.
+    for recipe in [
+        r#"{"ppo":{"numEnvs":1024,"numSteps":1024}}"#,
+        r#"{"ppo":{"updateEpochs":1000,"hidden":[1024,1024,1024]}}"#,
+    ] {
+        let e = JsTrainer::new(options(recipe)).map(|_| ()).map_err(message).unwrap_err();
+        assert!(e.contains("ppo"), "{e}");
+    }
+    // Error paths name the field at fault, in camelCase.
+    let e = JsTrainer::new(options(r#"{"ppo":{"numEnvs":1.5}}"#)).map(|_| ()).map_err(message).unwrap_err();
+    assert!(e.contains("ppo.numEnvs"), "{e}");
+    let e = JsEnv::new(s("friction"), options(r#"{"config":{"floor":{"muBelow":"x"}}}"#))
+        .map(|_| ())
+        .map_err(message)
+        .unwrap_err();
+    assert!(e.contains("config.floor.muBelow") || e.contains("config"), "{e}");
+    still_works();
 }

@@ -78,82 +78,231 @@ fn camel_message(msg: &str) -> String {
     out
 }
 
-/// Reads a JS value as JSON, with its keys in snake_case; `path` names it in errors.
-pub fn json_of(v: &JsValue, path: &str, depth: usize) -> Result<Value, JsError> {
-    if depth > MAX_DEPTH {
-        return Err(bad(path, format!("nested more than {MAX_DEPTH} deep")));
+/// Most values (numbers, strings, array elements, object fields) one options object may hold in
+/// all: a budget counted while walking it, so that an array shared many times over (cheap in JS)
+/// cannot make the walk long or the copy large.
+pub const MAX_NODES: usize = 1_000_000;
+/// Longest string inside options (UTF-16 units, checked before the string is copied).
+pub const MAX_OPTION_STRING: u32 = 1 << 16;
+/// Longest name argument (a task, a cost variant).
+pub const MAX_NAME: u32 = 256;
+
+// Reflection that cannot throw past Rust frames: a Proxy's trap or a getter that throws becomes
+// an `Err` here instead of unwinding through the call (which would leave the object it was
+// called on borrowed for good).
+#[wasm_bindgen]
+extern "C" {
+    #[wasm_bindgen(catch, js_namespace = Array, js_name = isArray)]
+    fn is_array_checked(v: &JsValue) -> Result<bool, JsValue>;
+    #[wasm_bindgen(catch, js_namespace = Object, js_name = keys)]
+    fn keys_checked(v: &JsValue) -> Result<js_sys::Array, JsValue>;
+    #[wasm_bindgen(catch, js_namespace = Object, js_name = getPrototypeOf)]
+    fn prototype_checked(v: &JsValue) -> Result<JsValue, JsValue>;
+    /// True only for a real typed array or DataView (never throws, unlike `instanceof` plus
+    /// `length` on an object that merely inherits from a typed array).
+    #[wasm_bindgen(js_namespace = ArrayBuffer, js_name = isView)]
+    fn is_view(v: &JsValue) -> bool;
+}
+
+/// `v` as a Float32Array, if it really is one.
+fn float32_array(v: &JsValue) -> Option<&js_sys::Float32Array> {
+    if is_view(v) {
+        v.dyn_ref::<js_sys::Float32Array>()
+    } else {
+        None
     }
-    if v.is_null() || v.is_undefined() {
-        return Ok(Value::Null);
+}
+
+/// The message of a JS exception, for an error of ours.
+fn thrown(e: &JsValue) -> String {
+    js_sys::Reflect::get(e, &JsValue::from_str("message"))
+        .ok()
+        .and_then(|m| m.as_string())
+        .or_else(|| e.as_string())
+        .unwrap_or_else(|| "an exception".into())
+}
+
+/// Is `v` an array (false for anything whose inspection throws)?
+pub fn is_array(v: &JsValue) -> bool {
+    is_array_checked(v).unwrap_or(false)
+}
+
+/// A property of a JS object, turning a throwing getter or Proxy trap into an error.
+fn get(o: &JsValue, key: &JsValue, path: &str) -> Result<JsValue, JsError> {
+    js_sys::Reflect::get(o, key).map_err(|e| bad(path, format!("reading it threw: {}", thrown(&e))))
+}
+
+/// The length of an array (read through `get`, for Proxies).
+fn length(a: &JsValue, path: &str) -> Result<u32, JsError> {
+    let n = get(a, &JsValue::from_str("length"), path)?.as_f64().unwrap_or(-1.0);
+    if !(0.0..=u32::MAX as f64).contains(&n) || n.fract() != 0.0 {
+        return Err(bad(path, "has no valid length"));
     }
-    if let Some(b) = v.as_bool() {
-        return Ok(Value::Bool(b));
-    }
-    if let Some(x) = v.as_f64() {
-        // Whole numbers as integers, so that counts deserialize into integer fields.
-        if x.fract() == 0.0 && x.abs() <= MAX_SAFE_INTEGER {
-            return Ok(if x >= 0.0 { Value::from(x as u64) } else { Value::from(x as i64) });
+    Ok(n as u32)
+}
+
+/// The length of a JS array (a checked read).
+pub fn length_of(a: &JsValue, what: &str) -> Result<u32, JsError> {
+    length(a, what)
+}
+
+/// Element `i` of a JS array (a checked read).
+pub fn get_index(a: &JsValue, i: u32, what: &str) -> Result<JsValue, JsError> {
+    get(a, &JsValue::from(i), what)
+}
+
+/// Walks a JS value into JSON within the node budget.
+struct Walk {
+    nodes: usize,
+}
+
+impl Walk {
+    fn count(&mut self, n: usize, path: &str) -> Result<(), JsError> {
+        self.nodes += n;
+        if self.nodes > MAX_NODES {
+            return Err(bad(
+                if path.is_empty() { "options" } else { path },
+                format!("hold more than {MAX_NODES} values"),
+            ));
         }
-        return serde_json::Number::from_f64(x)
-            .map(Value::Number)
-            .ok_or_else(|| bad(path, format!("must be a finite number, not {x}")));
+        Ok(())
     }
-    if let Some(s) = v.as_string() {
-        return Ok(Value::String(s));
-    }
-    if v.is_bigint() {
-        return Err(bad(path, "must be a number, not a BigInt"));
-    }
-    if v.is_function() || v.is_symbol() {
-        return Err(bad(path, "must be plain data, not a function or a symbol"));
-    }
-    if js_sys::Array::is_array(v) {
-        let a: &js_sys::Array = v.unchecked_ref();
-        if a.length() > MAX_ITEMS {
-            return Err(bad(path, format!("has {} elements, more than {MAX_ITEMS}", a.length())));
+
+    fn value(&mut self, v: &JsValue, path: &str, depth: usize) -> Result<Value, JsError> {
+        if depth > MAX_DEPTH {
+            return Err(bad(path, format!("nested more than {MAX_DEPTH} deep")));
         }
-        return a.iter().enumerate().map(|(i, x)| json_of(&x, &format!("{path}[{i}]"), depth + 1)).collect();
-    }
-    if let Some(t) = v.dyn_ref::<js_sys::Float32Array>() {
-        return t.to_vec().iter().map(|x| json_of(&JsValue::from_f64(*x as f64), path, depth + 1)).collect();
-    }
-    if v.is_object() {
-        let o: &js_sys::Object = v.unchecked_ref();
-        let proto = js_sys::Object::get_prototype_of(o);
-        if !(proto.is_null() || proto == js_sys::Object::get_prototype_of(&js_sys::Object::new())) {
-            return Err(bad(path, "must be a plain object (not a class instance, Map or Set)"));
+        self.count(1, path)?;
+        if v.is_null() || v.is_undefined() {
+            return Ok(Value::Null);
         }
-        let keys = js_sys::Object::keys(o);
-        if keys.length() > MAX_ITEMS {
-            return Err(bad(path, "has too many keys"));
+        if let Some(b) = v.as_bool() {
+            return Ok(Value::Bool(b));
         }
-        let mut map = Map::new();
-        for k in keys.iter() {
-            let k = k.as_string().unwrap_or_default();
-            if k.contains('_') {
+        if let Some(x) = v.as_f64() {
+            // Whole numbers as integers, so that counts deserialize into integer fields.
+            if x.fract() == 0.0 && x.abs() <= MAX_SAFE_INTEGER {
+                return Ok(if x >= 0.0 { Value::from(x as u64) } else { Value::from(x as i64) });
+            }
+            return serde_json::Number::from_f64(x)
+                .map(Value::Number)
+                .ok_or_else(|| bad(path, format!("must be a finite number, not {x}")));
+        }
+        if let Some(s) = v.dyn_ref::<js_sys::JsString>() {
+            if s.length() > MAX_OPTION_STRING {
+                return Err(bad(
+                    path,
+                    format!("a string of {} characters, more than {MAX_OPTION_STRING}", s.length()),
+                ));
+            }
+            return Ok(Value::String(String::from(s)));
+        }
+        if v.is_bigint() {
+            return Err(bad(path, "must be a number, not a BigInt"));
+        }
+        if v.is_function() || v.is_symbol() {
+            return Err(bad(path, "must be plain data, not a function or a symbol"));
+        }
+        if is_array_checked(v).map_err(|e| bad(path, format!("inspecting it threw: {}", thrown(&e))))? {
+            let n = length(v, path)?;
+            if n > MAX_ITEMS {
+                return Err(bad(path, format!("has {n} elements, more than {MAX_ITEMS}")));
+            }
+            self.count(n as usize, path)?;
+            let mut out = Vec::with_capacity(n as usize);
+            for i in 0..n {
+                let sub = format!("{path}[{i}]");
+                let x = get(v, &JsValue::from(i), &sub)?;
+                out.push(self.value(&x, &sub, depth + 1)?);
+            }
+            return Ok(Value::Array(out));
+        }
+        if let Some(t) = float32_array(v) {
+            if t.length() > MAX_ITEMS {
+                return Err(bad(path, format!("has {} elements, more than {MAX_ITEMS}", t.length())));
+            }
+            self.count(t.length() as usize, path)?;
+            return t
+                .to_vec()
+                .into_iter()
+                .map(|x| {
+                    serde_json::Number::from_f64(x as f64)
+                        .map(Value::Number)
+                        .ok_or_else(|| bad(path, "must hold finite numbers"))
+                })
+                .collect();
+        }
+        if v.is_object() {
+            let proto = prototype_checked(v)
+                .map_err(|e| bad(path, format!("inspecting it threw: {}", thrown(&e))))?;
+            if !(proto.is_null()
+                || proto == JsValue::from(js_sys::Object::get_prototype_of(&js_sys::Object::new())))
+            {
+                return Err(bad(path, "must be a plain object (not a class instance, Map or Set)"));
+            }
+            let keys =
+                keys_checked(v).map_err(|e| bad(path, format!("listing its keys threw: {}", thrown(&e))))?;
+            if keys.length() > MAX_ITEMS {
+                return Err(bad(path, "has too many keys"));
+            }
+            self.count(keys.length() as usize, path)?;
+            let mut map = Map::new();
+            for k in keys.iter() {
+                let Some(k) = k.dyn_ref::<js_sys::JsString>() else { continue };
+                if k.length() > MAX_OPTION_STRING {
+                    return Err(bad(path, "has a key too long"));
+                }
+                let k = String::from(k);
                 let sub = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
-                return Err(bad(&sub, format!("keys are camelCase: write `{}`", camel(&k))));
+                if k.contains('_') {
+                    return Err(bad(&sub, format!("keys are camelCase: write `{}`", camel(&k))));
+                }
+                let x = get(v, &JsValue::from_str(&k), &sub)?;
+                if x.is_undefined() {
+                    continue; // an absent option, as JSON would have it
+                }
+                map.insert(snake(&k), self.value(&x, &sub, depth + 1)?);
             }
-            let x = js_sys::Reflect::get(o, &JsValue::from_str(&k)).unwrap_or(JsValue::UNDEFINED);
-            if x.is_undefined() {
-                continue; // an absent option, as JSON would have it
-            }
-            let sub = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
-            map.insert(snake(&k), json_of(&x, &sub, depth + 1)?);
+            return Ok(Value::Object(map));
         }
-        return Ok(Value::Object(map));
+        Err(bad(path, "is of a type that cannot be read"))
     }
-    Err(bad(path, "is of a type that cannot be read"))
+}
+
+/// Reads a JS value as JSON, with its keys in snake_case; `path` names it in errors. Refuses
+/// (with the path to the fault) NaN and infinities, BigInts, functions, symbols, class instances,
+/// nesting deeper than 16, more than 100,000 elements or keys in one array or object, more than
+/// [`MAX_NODES`] values in all, strings longer than [`MAX_OPTION_STRING`], and values whose
+/// getters or Proxy traps throw.
+pub fn json_of(v: &JsValue, path: &str, depth: usize) -> Result<Value, JsError> {
+    Walk { nodes: 0 }.value(v, path, depth)
 }
 
 /// Deserializes options written in camelCase; `what` names them. Unknown keys are refused at every
-/// depth, with the path of the field at fault.
+/// depth, with the path of the field at fault. (The value goes through JSON text, so that every
+/// type is deserialized by the one JSON reader that policy files and checkpoints use too: a
+/// second deserializer per type, over `Value` or with a path-tracking wrapper, cost the module
+/// over 100 kB. The path is found again from the error's column, in the spans `write` records.)
 pub fn from_json_value<T: DeserializeOwned>(v: Value, what: &str) -> Result<T, JsError> {
-    serde_path_to_error::deserialize(v).map_err(|e| {
-        let path = e.path().to_string();
-        let path = path.split('.').map(camel).collect::<Vec<_>>().join(".");
-        let msg = camel_message(&e.inner().to_string());
-        if path == "." || path.is_empty() {
+    let mut text = String::new();
+    let mut spans = vec![];
+    write(&v, &mut String::new(), &mut text, &mut spans);
+    serde_json::from_str(&text).map_err(|e| {
+        let msg = e.to_string();
+        let msg = match msg.rfind(" at line ") {
+            Some(i) => &msg[..i],
+            None => &msg,
+        };
+        let msg = camel_message(msg);
+        // The innermost value around the place the reader stopped.
+        let at = e.column().saturating_sub(1);
+        let path = spans
+            .iter()
+            .filter(|(a, b, _)| *a <= at && at <= *b)
+            .min_by_key(|(a, b, _)| b - a)
+            .map(|(_, _, p)| p.as_str())
+            .unwrap_or("");
+        if path.is_empty() {
             bad(what, msg)
         } else {
             bad(what, format!("{path}: {msg}"))
@@ -161,33 +310,93 @@ pub fn from_json_value<T: DeserializeOwned>(v: Value, what: &str) -> Result<T, J
     })
 }
 
+/// Writes `v` as compact JSON text into `out`, recording each value's byte span and its path
+/// (with the camelCase keys JS wrote).
+fn write(v: &Value, path: &mut String, out: &mut String, spans: &mut Vec<(usize, usize, String)>) {
+    let start = out.len();
+    match v {
+        Value::Array(a) => {
+            out.push('[');
+            for (i, x) in a.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                let n = path.len();
+                path.push_str(&format!("[{i}]"));
+                write(x, path, out, spans);
+                path.truncate(n);
+            }
+            out.push(']');
+        }
+        Value::Object(m) => {
+            out.push('{');
+            for (i, (k, x)) in m.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                out.push_str(&Value::String(k.clone()).to_string());
+                out.push(':');
+                let n = path.len();
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(&camel(k));
+                write(x, path, out, spans);
+                path.truncate(n);
+            }
+            out.push('}');
+        }
+        x => out.push_str(&x.to_string()),
+    }
+    spans.push((start, out.len(), path.clone()));
+}
+
 /// Reads options (a plain object, or undefined/null for the defaults).
 pub fn options<T: DeserializeOwned + Default>(v: &JsValue, what: &str) -> Result<T, JsError> {
     if v.is_undefined() || v.is_null() {
         return Ok(T::default());
     }
-    if !v.is_object() || js_sys::Array::is_array(v) {
+    if !v.is_object() || is_array(v) {
         return Err(bad(what, "must be an object"));
     }
     from_json_value(json_of(v, "", 0)?, what)
 }
 
-/// A value as JSON with camelCase keys.
-fn camel_json(v: Value) -> Value {
-    match v {
-        Value::Object(m) => Value::Object(m.into_iter().map(|(k, x)| (camel(&k), camel_json(x))).collect()),
-        Value::Array(a) => Value::Array(a.into_iter().map(camel_json).collect()),
-        x => x,
+/// JSON text with every object key turned into camelCase (keys are the strings followed by `:`).
+fn camel_keys(json: &str) -> String {
+    let mut out = String::with_capacity(json.len());
+    let bytes = json.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] != b'"' {
+            let next = json[i..].find('"').map_or(json.len(), |j| i + j);
+            out.push_str(&json[i..next]);
+            i = next;
+            continue;
+        }
+        // A string: find its end, skipping escapes.
+        let mut j = i + 1;
+        while j < bytes.len() && bytes[j] != b'"' {
+            j += if bytes[j] == b'\\' { 2 } else { 1 };
+        }
+        let j = j.min(bytes.len() - 1);
+        let s = &json[i..=j];
+        if bytes.get(j + 1) == Some(&b':') && s.contains('_') {
+            out.push_str(&camel(s));
+        } else {
+            out.push_str(s);
+        }
+        i = j + 1;
     }
+    out
 }
 
 /// A result for JS: its keys in camelCase; numbers that are not finite (a mean over no episodes)
-/// become `null`.
+/// become `null`. It crosses as JSON text, parsed by the engine's `JSON.parse` (the core's types
+/// are serialized to text for policy files anyway, so this adds no serializer to the module).
 pub fn to_js<T: Serialize>(x: &T) -> Result<JsValue, JsError> {
-    let v = serde_json::to_value(x).map_err(|e| JsError::new(&e.to_string()))?;
-    camel_json(v)
-        .serialize(&serde_wasm_bindgen::Serializer::json_compatible())
-        .map_err(|e| JsError::new(&e.to_string()))
+    let text = serde_json::to_string(x).map_err(|e| JsError::new(&e.to_string()))?;
+    js_sys::JSON::parse(&camel_keys(&text)).map_err(|_| JsError::new("cannot parse a result"))
 }
 
 /// A task config or other core value from JS options (camelCase) into the core type.
@@ -218,31 +427,74 @@ pub fn optional_integer(v: &JsValue, what: &str, max: f64) -> Result<Option<u64>
     }
 }
 
-/// A string argument.
+/// A name argument (a task, a cost variant): a string of at most [`MAX_NAME`] characters.
 pub fn string(v: &JsValue, what: &str) -> Result<String, JsError> {
-    v.as_string().ok_or_else(|| bad(what, format!("must be a string, not {}", type_name(v))))
+    let Some(s) = v.dyn_ref::<js_sys::JsString>() else {
+        return Err(bad(what, format!("must be a string, not {}", type_name(v))));
+    };
+    if s.length() > MAX_NAME {
+        return Err(bad(what, format!("a name of {} characters, more than {MAX_NAME}", s.length())));
+    }
+    Ok(String::from(s))
 }
 
-/// An observation: a Float32Array or an array of finite numbers, of length `n`.
+/// A text argument (a policy file, a saved training) of at most `max` bytes, its length checked
+/// before it is copied into the module.
+pub fn text(v: &JsValue, what: &str, max: usize) -> Result<String, JsError> {
+    let Some(s) = v.dyn_ref::<js_sys::JsString>() else {
+        return Err(bad(what, format!("must be a string, not {}", type_name(v))));
+    };
+    // UTF-8 takes at least one byte per UTF-16 unit.
+    if s.length() as usize > max {
+        return Err(bad(what, format!("{} characters, above the limit of {max} bytes", s.length())));
+    }
+    let t = String::from(s);
+    if t.len() > max {
+        return Err(bad(what, format!("{} bytes, above the limit of {max}", t.len())));
+    }
+    Ok(t)
+}
+
+/// A finite number argument (canvas coordinates).
+pub fn finite(v: &JsValue, what: &str) -> Result<f64, JsError> {
+    match v.as_f64() {
+        Some(x) if x.is_finite() => Ok(x),
+        Some(x) => Err(bad(what, format!("must be a finite number, not {x}"))),
+        None => Err(bad(what, format!("must be a number, not {}", type_name(v)))),
+    }
+}
+
+/// An observation: a Float32Array, a Float64Array or an array of finite numbers, of length `n`
+/// (the length is checked before anything is copied).
 pub fn observation(v: &JsValue, n: usize) -> Result<Vec<f32>, JsError> {
-    let xs: Vec<f32> = if let Some(t) = v.dyn_ref::<js_sys::Float32Array>() {
-        t.to_vec()
-    } else if let Some(t) = v.dyn_ref::<js_sys::Float64Array>() {
-        t.to_vec().into_iter().map(|x| x as f32).collect()
-    } else if js_sys::Array::is_array(v) {
-        let a: &js_sys::Array = v.unchecked_ref();
-        if a.length() as usize > 4 * n + 16 {
-            return Err(js(Error::Length { what: "observation", got: a.length() as usize, expected: n }));
+    let wrong = |got: usize| js(Error::Length { what: "observation", got, expected: n });
+    let f64_array = if is_view(v) { v.dyn_ref::<js_sys::Float64Array>() } else { None };
+    let xs: Vec<f32> = if let Some(t) = float32_array(v) {
+        if t.length() as usize != n {
+            return Err(wrong(t.length() as usize));
         }
-        a.iter()
-            .map(|x| x.as_f64().map(|x| x as f32).ok_or_else(|| bad("observation", "must hold numbers")))
+        t.to_vec()
+    } else if let Some(t) = f64_array {
+        if t.length() as usize != n {
+            return Err(wrong(t.length() as usize));
+        }
+        t.to_vec().into_iter().map(|x| x as f32).collect()
+    } else if is_array(v) {
+        let len = length(v, "observation")? as usize;
+        if len != n {
+            return Err(wrong(len));
+        }
+        (0..len as u32)
+            .map(|i| {
+                get(v, &JsValue::from(i), "observation")?
+                    .as_f64()
+                    .map(|x| x as f32)
+                    .ok_or_else(|| bad("observation", "must hold numbers"))
+            })
             .collect::<Result<_, _>>()?
     } else {
         return Err(bad("observation", format!("must be a Float32Array or an array, not {}", type_name(v))));
     };
-    if xs.len() != n {
-        return Err(js(Error::Length { what: "observation", got: xs.len(), expected: n }));
-    }
     if xs.iter().any(|x| !x.is_finite()) {
         return Err(bad("observation", "must be finite"));
     }
@@ -255,7 +507,7 @@ pub fn type_name(v: &JsValue) -> String {
         "undefined".into()
     } else if v.is_null() {
         "null".into()
-    } else if js_sys::Array::is_array(v) {
+    } else if is_array(v) {
         "an array".into()
     } else {
         v.js_typeof().as_string().unwrap_or_else(|| "a value".into())

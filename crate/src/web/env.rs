@@ -90,7 +90,7 @@ impl JsEnv {
     #[wasm_bindgen(constructor)]
     pub fn new(
         #[wasm_bindgen(unchecked_param_type = "string")] task: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "EnvOptions | undefined")] options_: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "EnvOptions")] options_: JsValue,
     ) -> Result<JsEnv, JsError> {
         let task = string(&task, "task")?;
         let o: EnvOptions = options(&options_, "env options")?;
@@ -106,7 +106,7 @@ impl JsEnv {
     #[wasm_bindgen(js_name = fromPolicy)]
     pub fn from_policy(
         policy: &JsPolicy,
-        #[wasm_bindgen(unchecked_param_type = "EnvOptions | undefined")] options_: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "EnvOptions")] options_: JsValue,
     ) -> Result<JsEnv, JsError> {
         let o: EnvOptions = options(&options_, "env options")?;
         let file = &policy.file;
@@ -127,8 +127,8 @@ impl JsEnv {
     /// `configuration` (default: drawn by the seed). Returns the observation.
     pub fn reset(
         &mut self,
-        #[wasm_bindgen(unchecked_param_type = "number | undefined")] seed: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "number | undefined")] configuration: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "number")] seed: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "number")] configuration: JsValue,
     ) -> Result<Vec<f32>, JsError> {
         let seed = optional_integer(&seed, "seed", MAX_SAFE_INTEGER)?.unwrap_or(0);
         let k = optional_integer(&configuration, "configuration", 1e6)?;

@@ -29,6 +29,9 @@ use crate::web::policy::JsPolicy;
 
 /// Most episodes one `evaluatePolicy` call may run.
 pub const MAX_EVAL_EPISODES: usize = 1000;
+/// Most physics substeps one `evaluatePolicy` call may run at worst (episodes x maxSteps x
+/// substeps; the default, 30 episodes of 400 steps of 10 substeps, is 120,000): about a minute.
+pub const MAX_EVAL_SUBSTEPS: f64 = 1e7;
 /// Most env steps one `rolloutDigest` or `benchEnv` call may run.
 pub const MAX_STEPS_PER_CALL: u32 = 1_000_000;
 
@@ -54,6 +57,9 @@ struct EvalJsOptions {
     budget_energy: Option<EnergyKind>,
     /// Keep the paths (default false).
     trajectories: bool,
+    /// Run every episode in this start configuration (default: episode i runs configuration i
+    /// mod count).
+    configuration: Option<usize>,
     /// Physics edits, as `new Env`'s options (mu, masses, drive, a whole config).
     env: EnvOptions,
 }
@@ -68,6 +74,7 @@ impl Default for EvalJsOptions {
             budget: None,
             budget_energy: None,
             trajectories: false,
+            configuration: None,
             env: EnvOptions::default(),
         }
     }
@@ -79,7 +86,7 @@ impl Default for EvalJsOptions {
 #[wasm_bindgen(js_name = evaluatePolicy, unchecked_return_type = "EvalReport")]
 pub fn evaluate_policy(
     policy: &JsPolicy,
-    #[wasm_bindgen(unchecked_param_type = "EvalOptions | undefined")] options_: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "EvalOptions")] options_: JsValue,
 ) -> Result<JsValue, JsError> {
     let o: EvalJsOptions = options(&options_, "evaluation options")?;
     if o.episodes == 0 || o.episodes > MAX_EVAL_EPISODES {
@@ -91,9 +98,22 @@ pub fn evaluate_policy(
     if o.seed as f64 > MAX_SAFE_INTEGER {
         return Err(bad("evaluation options", "seed: at most 2^53 - 1"));
     }
+    if !(0.0..=1.0).contains(&o.start_noise) {
+        return Err(bad("evaluation options", format!("startNoise: 0 to 1, not {}", o.start_noise)));
+    }
+    if o.budget.is_some_and(|j| !(j > 0.0 && j.is_finite())) {
+        return Err(bad("evaluation options", "budget: a positive number of joules"));
+    }
     let file = &policy.file;
     let base = file.task_config.clone().ok_or_else(|| bad("policy", "has no task config"))?;
     let task = o.env.apply(base).map_err(js)?;
+    let work = o.episodes as f64 * task.max_steps as f64 * task.substeps as f64;
+    if work > MAX_EVAL_SUBSTEPS {
+        return Err(bad(
+            "evaluation options",
+            format!("{} episodes of up to {} steps of {} substeps exceed the {MAX_EVAL_SUBSTEPS:.0e} physics substeps one call may run", o.episodes, task.max_steps, task.substeps),
+        ));
+    }
     let budget = match (o.budget, &file.training.config.budget) {
         (Some(j), _) => Some((j, o.budget_energy.unwrap_or_default())),
         (None, Some(b)) => Some((b.joules, b.energy)),
@@ -106,6 +126,7 @@ pub fn evaluate_policy(
         trajectories: o.trajectories,
         budget,
         edits: Default::default(),
+        configuration: o.configuration,
     };
     let report = evaluate(&file.policy, &task, file.cost.unwrap_or(CostVariant::None), &opts).map_err(js)?;
     to_js(&report)
@@ -178,6 +199,9 @@ struct Constants {
     max_config_bytes: usize,
     max_checkpoint_bytes: usize,
     max_eval_episodes: usize,
+    max_eval_substeps: f64,
+    max_page_batch: usize,
+    max_update_work: f64,
     max_updates_per_run: u32,
     max_train_steps: u64,
     max_steps_per_call: u32,
@@ -215,6 +239,9 @@ pub fn constants() -> Result<JsValue, JsError> {
         max_config_bytes: MAX_CONFIG_BYTES,
         max_checkpoint_bytes: MAX_CHECKPOINT_BYTES,
         max_eval_episodes: MAX_EVAL_EPISODES,
+        max_eval_substeps: MAX_EVAL_SUBSTEPS,
+        max_page_batch: trainer::MAX_PAGE_BATCH,
+        max_update_work: trainer::MAX_UPDATE_WORK,
         max_updates_per_run: trainer::MAX_UPDATES_PER_RUN,
         max_train_steps: trainer::MAX_TRAIN_STEPS,
         max_steps_per_call: MAX_STEPS_PER_CALL,

@@ -4,7 +4,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::io::policy_file::{PolicyFile, MAX_POLICY_BYTES};
 use crate::rl::policy::PolicyScratch;
-use crate::web::convert::{bad, js, observation, string, to_js};
+use crate::web::convert::{js, observation, text, to_js};
 
 /// A trained policy, from the policy JSON the CLI, the lab and Python write.
 #[wasm_bindgen(js_name = Policy)]
@@ -24,13 +24,7 @@ impl JsPolicy {
     /// Parses and validates a policy file's text (at most 16 MiB).
     #[wasm_bindgen(constructor)]
     pub fn new(#[wasm_bindgen(unchecked_param_type = "string")] json: JsValue) -> Result<JsPolicy, JsError> {
-        let text = string(&json, "policy")?;
-        if text.len() > MAX_POLICY_BYTES {
-            return Err(bad(
-                "policy",
-                format!("{} bytes, above the limit of {MAX_POLICY_BYTES}", text.len()),
-            ));
-        }
+        let text = text(&json, "policy", MAX_POLICY_BYTES)?;
         Ok(JsPolicy::of(PolicyFile::from_json(&text).map_err(js)?))
     }
 

@@ -12,7 +12,7 @@ use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, OffscreenCanvas};
 
 use crate::sim::geometry::Rect;
 use crate::task::config::{Goal, TaskConfig};
-use crate::web::convert::{bad, options, to_js};
+use crate::web::convert::{bad, finite, get_index, is_array, length_of, options, to_js};
 use crate::web::env::JsEnv;
 
 /// The options of `draw`.
@@ -144,9 +144,14 @@ impl JsRenderer {
     pub fn draw(
         &mut self,
         env: &JsEnv,
-        #[wasm_bindgen(unchecked_param_type = "RenderOptions | undefined")] options_: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "RenderOptions")] options_: JsValue,
     ) -> Result<(), JsError> {
         let o: RenderOptions = options(&options_, "render options")?;
+        if o.title.as_ref().is_some_and(|t| t.chars().count() > 200)
+            || o.accent.as_ref().is_some_and(|a| a.len() > 64)
+        {
+            return Err(bad("render options", "title: at most 200 characters; accent: a CSS colour"));
+        }
         self.fit();
         let cfg = env.env.config();
         let ctx = &self.ctx;
@@ -202,22 +207,19 @@ impl JsRenderer {
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "[number, number][][]")] paths: JsValue,
     ) -> Result<(), JsError> {
-        let paths: Vec<Vec<[f32; 2]>> = crate::web::convert::from_js(&paths, "ghost paths")?;
-        if paths.len() > 1000 || paths.iter().any(|p| p.len() > 2000) {
-            return Err(bad("ghost paths", "at most 1000 paths of at most 2000 points"));
-        }
-        if paths.iter().flatten().flatten().any(|v| !v.is_finite()) {
-            return Err(bad("ghost paths", "every coordinate must be a finite number"));
-        }
-        self.ghosts = paths;
+        self.ghosts = ghost_paths(&paths)?;
         Ok(())
     }
 
     /// The floor point `[x, y]` (m) under a canvas point in CSS pixels.
     #[wasm_bindgen(js_name = worldAt)]
-    pub fn world_at(&self, px: f64, py: f64) -> Vec<f64> {
-        let (x, y) = self.world(px, py);
-        vec![x, y]
+    pub fn world_at(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "number")] px: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number")] py: JsValue,
+    ) -> Result<Vec<f64>, JsError> {
+        let (x, y) = self.world(finite(&px, "x")?, finite(&py, "y")?);
+        Ok(vec![x, y])
     }
 
     /// What lies under a canvas point (CSS pixels): `{ kind: "robot" | "box" | "goal", index,
@@ -225,8 +227,13 @@ impl JsRenderer {
     #[wasm_bindgen(
         unchecked_return_type = "{ kind: 'robot' | 'box' | 'goal'; index: number; x: number; y: number } | null"
     )]
-    pub fn pick(&self, env: &JsEnv, px: f64, py: f64) -> Result<JsValue, JsError> {
-        let (x, y) = self.world(px, py);
+    pub fn pick(
+        &self,
+        env: &JsEnv,
+        #[wasm_bindgen(unchecked_param_type = "number")] px: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number")] py: JsValue,
+    ) -> Result<JsValue, JsError> {
+        let (x, y) = self.world(finite(&px, "x")?, finite(&py, "y")?);
         let p = crate::math::DVec2::new(x, y);
         let Some(world) = env.env.world() else { return Ok(JsValue::NULL) };
         for i in 0..world.box_count() {
@@ -491,4 +498,48 @@ impl JsRenderer {
         ctx.stroke();
         self.text("box path (by band)", x + 42.0, top + 12.0, &self.font(false), "#1d2330", "left");
     }
+}
+
+/// Most ghost paths, and points per path.
+const MAX_GHOSTS: u32 = 1000;
+const MAX_GHOST_POINTS: u32 = 2000;
+
+/// Reads ghost paths (an array of arrays of `[x, y]`), every length checked before it is read.
+fn ghost_paths(v: &JsValue) -> Result<Vec<Vec<[f32; 2]>>, JsError> {
+    let what = "ghost paths";
+    let limits =
+        || bad(what, format!("at most {MAX_GHOSTS} paths of at most {MAX_GHOST_POINTS} points [x, y]"));
+    if !is_array(v) {
+        return Err(bad(what, "must be an array of paths, each an array of [x, y]"));
+    }
+    let n = length_of(v, what)?;
+    if n > MAX_GHOSTS {
+        return Err(limits());
+    }
+    let mut out = Vec::with_capacity(n as usize);
+    for i in 0..n {
+        let path = get_index(v, i, what)?;
+        if !is_array(&path) {
+            return Err(bad(what, format!("[{i}] must be an array of [x, y]")));
+        }
+        let m = length_of(&path, what)?;
+        if m > MAX_GHOST_POINTS {
+            return Err(limits());
+        }
+        let mut pts = Vec::with_capacity(m as usize);
+        for j in 0..m {
+            let p = get_index(&path, j, what)?;
+            let xy = if is_array(&p) && length_of(&p, what)? == 2 {
+                (get_index(&p, 0, what)?.as_f64(), get_index(&p, 1, what)?.as_f64())
+            } else {
+                (None, None)
+            };
+            match xy {
+                (Some(x), Some(y)) if x.is_finite() && y.is_finite() => pts.push([x as f32, y as f32]),
+                _ => return Err(bad(what, format!("[{i}][{j}] must be [x, y], two finite numbers"))),
+            }
+        }
+        out.push(pts);
+    }
+    Ok(out)
 }

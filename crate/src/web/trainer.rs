@@ -6,8 +6,9 @@ use wasm_bindgen::prelude::*;
 
 use crate::env::Env;
 use crate::rl::ppo::{Trainer, UpdateStats};
+use crate::train::checkpoint::MAX_CHECKPOINT_BYTES;
 use crate::train::{Checkpoint, Progress, Recipe};
-use crate::web::convert::{bad, from_json_value, integer, js, json_of, string, to_js};
+use crate::web::convert::{bad, from_json_value, integer, is_array, js, json_of, text, to_js};
 use crate::web::policy::JsPolicy;
 
 /// Most updates one `Trainer.run` call may run (about a second each on the friction task), so
@@ -15,6 +16,46 @@ use crate::web::policy::JsPolicy;
 pub const MAX_UPDATES_PER_RUN: u32 = 64;
 /// Most environment steps a trainer in the page may train for.
 pub const MAX_TRAIN_STEPS: u64 = 50_000_000;
+/// Most samples one update may collect in the page (`numEnvs x numSteps`), so that one update
+/// cannot run for hours (the project's recipe collects 4,096; the paper's 4,000).
+pub const MAX_PAGE_BATCH: usize = 1 << 16;
+/// Most multiply-adds one update's epochs may cost in the page, estimated as samples x epochs x
+/// the weights of the actor and both critics (the paper's preset: about 3e10, a minute or two).
+pub const MAX_UPDATE_WORK: f64 = 6e10;
+
+/// Refuses a recipe whose updates would be too long for the page (checked before anything is
+/// allocated).
+fn check_page_limits(recipe: &Recipe) -> Result<(), JsError> {
+    let what = "trainer options";
+    if recipe.steps > MAX_TRAIN_STEPS {
+        return Err(bad(what, format!("steps: at most {MAX_TRAIN_STEPS} in the page, not {}", recipe.steps)));
+    }
+    let ppo = recipe.ppo_config().map_err(js)?;
+    ppo.validate().map_err(js)?;
+    let batch = ppo.num_envs.saturating_mul(ppo.num_steps);
+    if batch > MAX_PAGE_BATCH {
+        return Err(bad(
+            what,
+            format!("ppo: numEnvs x numSteps is {batch}, above the {MAX_PAGE_BATCH} samples an update may collect in the page"),
+        ));
+    }
+    // Weights of one network: the largest observation (8 boxes, 4 numbers each, and a few more)
+    // through the hidden layers to the actions.
+    let mut widths = vec![48usize];
+    widths.extend(&ppo.hidden);
+    widths.push(4);
+    let weights: f64 = widths.windows(2).map(|w| (w[0] * w[1]) as f64).sum();
+    let work = batch as f64 * ppo.update_epochs as f64 * 3.0 * weights;
+    if work > MAX_UPDATE_WORK {
+        return Err(bad(
+            what,
+            format!(
+                "ppo: an update would cost about {work:.1e} multiply-adds (samples x updateEpochs x weights), above the {MAX_UPDATE_WORK:.0e} the page allows"
+            ),
+        ));
+    }
+    Ok(())
+}
 
 /// What `Trainer.run` returns: where the training is, and the episodes of the updates it ran.
 #[derive(Serialize)]
@@ -48,11 +89,11 @@ impl JsTrainer {
     /// number of joules. Defaults: the project's recipe (`pushwork train`).
     #[wasm_bindgen(constructor)]
     pub fn new(
-        #[wasm_bindgen(unchecked_param_type = "Recipe | undefined")] options: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "Recipe")] options: JsValue,
     ) -> Result<JsTrainer, JsError> {
         let mut v = if options.is_undefined() || options.is_null() {
             Value::Object(Default::default())
-        } else if options.is_object() {
+        } else if options.is_object() && !is_array(&options) {
             json_of(&options, "", 0)?
         } else {
             return Err(bad("trainer options", "must be an object"));
@@ -64,12 +105,7 @@ impl JsTrainer {
             }
         }
         let mut recipe: Recipe = from_json_value(v, "trainer options")?;
-        if recipe.steps > MAX_TRAIN_STEPS {
-            return Err(bad(
-                "trainer options",
-                format!("steps: at most {MAX_TRAIN_STEPS} in the page, not {}", recipe.steps),
-            ));
-        }
+        check_page_limits(&recipe)?;
         if recipe.budget.is_some() && !options_name_cost(&options) {
             recipe.cost = crate::task::cost::CostVariant::None;
         }
@@ -128,9 +164,10 @@ impl JsTrainer {
     pub fn resume(
         #[wasm_bindgen(unchecked_param_type = "string")] json: JsValue,
     ) -> Result<JsTrainer, JsError> {
-        let text = string(&json, "saved training")?;
+        let text = text(&json, "saved training", MAX_CHECKPOINT_BYTES)?;
         let c = Checkpoint::from_json(&text).map_err(js)?;
         let recipe = c.recipe.clone();
+        check_page_limits(&recipe)?;
         Ok(JsTrainer { trainer: c.resume(1).map_err(js)?, recipe })
     }
 

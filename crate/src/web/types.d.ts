@@ -7,6 +7,8 @@ export type EnergyKind = "pushing" | "exact" | "robot";
 export type Drive = "fetch" | "servo";
 /** The frame of the observation. */
 export type ObservationFrame = "world" | "robot";
+/** The tasks `new Env(task)` and recipes name. */
+export type TaskName = "friction" | "mass" | "mass-near";
 /** Which case of the paper's reward a step fell into. */
 export type RewardCase = "success" | "collision" | "push" | "idle";
 
@@ -86,8 +88,11 @@ export interface RobotSpec {
 }
 export interface BoxSpec { mass: number; sizeX: number; sizeY: number; start: Pose; }
 export interface Obstacle { pose: Pose; sizeX: number; sizeY: number; }
-export type Layout = { kind: "fixed" } | { kind: "turned"; headings: number[] } | { kind: "random-turn" };
-export type Goal = { kind: "region"; region: Rect } | { kind: "leave-circle"; radius: number };
+/** Where episodes start: as given; the scene turned to each heading (each with the boxes swapped or
+ *  not, unless `swap` is false); or a seeded random turn and swap at every reset. */
+export type Layout = { kind: "fixed" } | { kind: "turned"; headings: number[]; swap?: boolean } | { kind: "random-turn" };
+/** Success: the box centre inside a region, or exactly one box out of a circle (about the robot's start unless `centre` is given). */
+export type Goal = { kind: "region"; region: Rect } | { kind: "leave-circle"; radius: number; centre?: [number, number] };
 export type RewardRule =
   | { kind: "step-cost"; success: number; push: number; idle: number }
   | { kind: "episode-cost"; success: number };
@@ -139,17 +144,21 @@ export interface Budget {
   startJoules?: number | null;
   annealFraction?: number;
   shapeCost?: boolean;
+  /** Discount of the cost critic (default: the reward's gamma). */
+  costGamma?: number | null;
 }
 
+/** PPO hyperparameters that override the preset's (null or absent: the preset's). In the page
+ *  `numEnvs x numSteps` is at most 65,536 and an update's estimated work is bounded (see `Trainer`). */
 export interface PpoOverrides {
-  learningRate?: number; numEnvs?: number; numSteps?: number; minibatchSize?: number;
-  updateEpochs?: number; entCoef?: number; gamma?: number; gaeLambda?: number; clipCoef?: number;
-  hidden?: number[];
+  learningRate?: number | null; numEnvs?: number | null; numSteps?: number | null; minibatchSize?: number | null;
+  updateEpochs?: number | null; entCoef?: number | null; gamma?: number | null; gaeLambda?: number | null;
+  clipCoef?: number | null; hidden?: number[] | null; annealLr?: boolean | null;
 }
 
 /** A training recipe (`new Trainer(recipe)`); every field optional, defaults as `pushwork train`. */
 export interface Recipe {
-  task?: "friction" | "mass";
+  task?: TaskName;
   cost?: CostVariant;
   seed?: number;
   steps?: number;
@@ -192,6 +201,8 @@ export interface EvalOptions {
   budget?: number;
   budgetEnergy?: EnergyKind;
   trajectories?: boolean;
+  /** Run every episode in this start configuration (default: episode i runs configuration i mod count). */
+  configuration?: number;
   /** Physics edits, as `new Env`'s options. */
   env?: EnvOptions;
 }
@@ -216,7 +227,16 @@ export interface Constants {
   version: string; tasks: TaskInfo[]; costVariants: CostVariant[]; energyKinds: EnergyKind[];
   drives: Drive[]; observationFrames: ObservationFrame[]; actions: string[]; stopAction: number;
   startNoise: number; maxPolicyBytes: number; maxConfigBytes: number; maxCheckpointBytes: number;
-  maxEvalEpisodes: number; maxUpdatesPerRun: number; maxTrainSteps: number; maxStepsPerCall: number;
+  maxEvalEpisodes: number;
+  /** Most physics substeps one `evaluatePolicy` may run (episodes x maxSteps x substeps). */
+  maxEvalSubsteps: number;
+  maxUpdatesPerRun: number; maxTrainSteps: number;
+  /** Most samples (`numEnvs x numSteps`) one update of a page's trainer may collect. */
+  maxPageBatch: number;
+  /** Most estimated multiply-adds of one update's epochs in the page. */
+  maxUpdateWork: number;
+  maxStepsPerCall: number;
+  /** The largest seed, 2^53 - 1. */
   maxSeed: number;
 }
 
@@ -228,8 +248,10 @@ export interface RenderOptions {
   labels?: boolean;
   /** A legend of the band colours (default true). */
   legend?: boolean;
-  /** A caption in the top corner. */
+  /** A caption in the top corner (at most 200 characters). */
   title?: string;
-  /** The colour of the robot's outline (a CSS colour). */
+  /** The colour of the robot's outline (a CSS colour; at most 64 characters). */
   accent?: string;
+  /** The part of the floor to draw (m); default: the whole room. */
+  view?: Rect;
 }
