@@ -325,7 +325,12 @@ pub fn figure_frontier(runs: &[Run], path: &Path) -> Result<(), Box<dyn std::err
                 .label(format!("paper: {} (success {:.2})", v.name(), p.success))
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], col.filled()));
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw()?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
     }
     root.present()?;
     Ok(())
