@@ -140,6 +140,7 @@ function syncPhysicsInputs() {
 function taskNote() {
   const spec = ui.index.tasks[ui.lab.scene.task];
   $('task-note').textContent = spec.note || '';
+  $('task-note').classList.remove('open');
 }
 
 function writeUrl() {
@@ -827,6 +828,7 @@ function setupControls() {
     setupDragging(side);
   });
   $('play').addEventListener('click', guard(togglePlay));
+  $('task-note').addEventListener('click', () => $('task-note').classList.toggle('open'));
   $('step').addEventListener('click', guard(() => {
     ui.playing = false;
     updatePlayButton();
