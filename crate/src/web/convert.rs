@@ -204,68 +204,82 @@ impl Walk {
             return Err(bad(path, "must be plain data, not a function or a symbol"));
         }
         if is_array_checked(v).map_err(|e| bad(path, format!("inspecting it threw: {}", thrown(&e))))? {
-            let n = length(v, path)?;
-            if n > MAX_ITEMS {
-                return Err(bad(path, format!("has {n} elements, more than {MAX_ITEMS}")));
-            }
-            self.count(n as usize, path)?;
-            let mut out = Vec::with_capacity(n as usize);
-            for i in 0..n {
-                let sub = format!("{path}[{i}]");
-                let x = get(v, &JsValue::from(i), &sub)?;
-                out.push(self.value(&x, &sub, depth + 1)?);
-            }
-            return Ok(Value::Array(out));
+            return self.array(v, path, depth);
         }
         if let Some(t) = float32_array(v) {
-            if t.length() > MAX_ITEMS {
-                return Err(bad(path, format!("has {} elements, more than {MAX_ITEMS}", t.length())));
-            }
-            self.count(t.length() as usize, path)?;
-            return t
-                .to_vec()
-                .into_iter()
-                .map(|x| {
-                    serde_json::Number::from_f64(x as f64)
-                        .map(Value::Number)
-                        .ok_or_else(|| bad(path, "must hold finite numbers"))
-                })
-                .collect();
+            return self.float32(t, path);
         }
         if v.is_object() {
-            let proto = prototype_checked(v)
-                .map_err(|e| bad(path, format!("inspecting it threw: {}", thrown(&e))))?;
-            if !(proto.is_null()
-                || proto == JsValue::from(js_sys::Object::get_prototype_of(&js_sys::Object::new())))
-            {
-                return Err(bad(path, "must be a plain object (not a class instance, Map or Set)"));
-            }
-            let keys =
-                keys_checked(v).map_err(|e| bad(path, format!("listing its keys threw: {}", thrown(&e))))?;
-            if keys.length() > MAX_ITEMS {
-                return Err(bad(path, "has too many keys"));
-            }
-            self.count(keys.length() as usize, path)?;
-            let mut map = Map::new();
-            for k in keys.iter() {
-                let Some(k) = k.dyn_ref::<js_sys::JsString>() else { continue };
-                if k.length() > MAX_OPTION_STRING {
-                    return Err(bad(path, "has a key too long"));
-                }
-                let k = String::from(k);
-                let sub = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
-                if k.contains('_') {
-                    return Err(bad(&sub, format!("keys are camelCase: write `{}`", camel(&k))));
-                }
-                let x = get(v, &JsValue::from_str(&k), &sub)?;
-                if x.is_undefined() {
-                    continue; // an absent option, as JSON would have it
-                }
-                map.insert(snake(&k), self.value(&x, &sub, depth + 1)?);
-            }
-            return Ok(Value::Object(map));
+            return self.object(v, path, depth);
         }
         Err(bad(path, "is of a type that cannot be read"))
+    }
+
+    /// A JS array, element by element.
+    fn array(&mut self, v: &JsValue, path: &str, depth: usize) -> Result<Value, JsError> {
+        let n = length(v, path)?;
+        if n > MAX_ITEMS {
+            return Err(bad(path, format!("has {n} elements, more than {MAX_ITEMS}")));
+        }
+        self.count(n as usize, path)?;
+        let mut out = Vec::with_capacity(n as usize);
+        for i in 0..n {
+            let sub = format!("{path}[{i}]");
+            let x = get(v, &JsValue::from(i), &sub)?;
+            out.push(self.value(&x, &sub, depth + 1)?);
+        }
+        Ok(Value::Array(out))
+    }
+
+    /// A Float32Array, as numbers.
+    fn float32(&mut self, t: &js_sys::Float32Array, path: &str) -> Result<Value, JsError> {
+        if t.length() > MAX_ITEMS {
+            return Err(bad(path, format!("has {} elements, more than {MAX_ITEMS}", t.length())));
+        }
+        self.count(t.length() as usize, path)?;
+        t.to_vec()
+            .into_iter()
+            .map(|x| {
+                serde_json::Number::from_f64(x as f64)
+                    .map(Value::Number)
+                    .ok_or_else(|| bad(path, "must hold finite numbers"))
+            })
+            .collect()
+    }
+
+    /// A plain JS object: camelCase keys in, snake_case keys out.
+    fn object(&mut self, v: &JsValue, path: &str, depth: usize) -> Result<Value, JsError> {
+        let proto =
+            prototype_checked(v).map_err(|e| bad(path, format!("inspecting it threw: {}", thrown(&e))))?;
+        if !(proto.is_null()
+            || proto == JsValue::from(js_sys::Object::get_prototype_of(&js_sys::Object::new())))
+        {
+            return Err(bad(path, "must be a plain object (not a class instance, Map or Set)"));
+        }
+        let keys =
+            keys_checked(v).map_err(|e| bad(path, format!("listing its keys threw: {}", thrown(&e))))?;
+        if keys.length() > MAX_ITEMS {
+            return Err(bad(path, "has too many keys"));
+        }
+        self.count(keys.length() as usize, path)?;
+        let mut map = Map::new();
+        for k in keys.iter() {
+            let Some(k) = k.dyn_ref::<js_sys::JsString>() else { continue };
+            if k.length() > MAX_OPTION_STRING {
+                return Err(bad(path, "has a key too long"));
+            }
+            let k = String::from(k);
+            let sub = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+            if k.contains('_') {
+                return Err(bad(&sub, format!("keys are camelCase: write `{}`", camel(&k))));
+            }
+            let x = get(v, &JsValue::from_str(&k), &sub)?;
+            if x.is_undefined() {
+                continue; // an absent option, as JSON would have it
+            }
+            map.insert(snake(&k), self.value(&x, &sub, depth + 1)?);
+        }
+        Ok(Value::Object(map))
     }
 }
 

@@ -215,7 +215,26 @@ const CLEANRL_CARTPOLE_STEPS_PER_SECOND: f64 = 5000.0;
 /// PPO figures: collection and update throughput on the friction task (one thread), CartPole
 /// solved from scratch on the full 200k budget over three seeds, and single-observation inference.
 fn bench_ppo(seed: u64, as_json: bool) -> Result<serde_json::Value, pushwork::Error> {
-    use pushwork::env::CartPole;
+    let (collect_sps, learn_sps, overall, policy) = bench_friction_training(seed)?;
+    let infer_us = bench_inference(&policy);
+    let cartpole = (1..=3u64).map(|s| bench_cartpole(s, as_json)).collect::<Result<Vec<_>, _>>()?;
+    if !as_json {
+        println!("ppo friction (1 thread): collection {collect_sps:.0} steps/s, update {learn_sps:.0} steps/s, overall {overall:.0} steps/s");
+        println!("policy inference (8-64-64-4, one observation): {infer_us:.3} us");
+    }
+    Ok(json!({
+        "friction_collect_steps_per_second": collect_sps,
+        "friction_update_steps_per_second": learn_sps,
+        "friction_training_steps_per_second": overall,
+        "inference_us": infer_us,
+        "cartpole": cartpole,
+        "cleanrl_cartpole_steps_per_second": CLEANRL_CARTPOLE_STEPS_PER_SECOND,
+    }))
+}
+
+/// Five PPO updates on the friction task, one thread: collection, update and overall samples per
+/// second, and the policy they left.
+fn bench_friction_training(seed: u64) -> Result<(f64, f64, f64, pushwork::rl::Policy), pushwork::Error> {
     let cfg = PpoConfig { threads: 1, ..PpoConfig::default() };
     let envs = (0..cfg.num_envs)
         .map(|_| Env::named("friction", CostVariant::PushingRunning))
@@ -232,11 +251,12 @@ fn bench_ppo(seed: u64, as_json: bool) -> Result<serde_json::Value, pushwork::Er
         trainer.learn()?;
         learn += t.elapsed().as_secs_f64();
     }
-    let collect_sps = updates as f64 * batch / collect;
-    let learn_sps = updates as f64 * batch / learn;
-    let overall = updates as f64 * batch / (collect + learn);
-    // Inference.
-    let policy = trainer.policy().clone();
+    let n = updates as f64 * batch;
+    Ok((n / collect, n / learn, n / (collect + learn), trainer.policy().clone()))
+}
+
+/// Microseconds per single-observation greedy action.
+fn bench_inference(policy: &pushwork::rl::Policy) -> f64 {
     let mut scratch = pushwork::rl::PolicyScratch::default();
     let obs = [-1.8f32, -0.4, 1.0, 0.0, -1.2, -0.4, 1.0, 0.0];
     let calls = 200_000;
@@ -248,53 +268,40 @@ fn bench_ppo(seed: u64, as_json: bool) -> Result<serde_json::Value, pushwork::Er
         acc += policy.act_greedy(std::hint::black_box(&o), &mut scratch);
     }
     std::hint::black_box(acc);
-    let infer_us = t.elapsed().as_secs_f64() * 1e6 / calls as f64;
-    // CartPole, the reference problem: 200k steps, three seeds, one thread.
-    let mut cartpole = vec![];
-    for s in 1..=3u64 {
-        let cfg = PpoConfig {
-            num_envs: 4,
-            num_steps: 128,
-            total_steps: 200_000,
-            learning_rate: 2.5e-4,
-            minibatch_size: 128,
-            update_epochs: 4,
-            threads: 1,
-            ..PpoConfig::default()
-        };
-        let envs = (0..4).map(|_| CartPole::new()).collect();
-        let mut t = Trainer::new(envs, cfg, s)?;
-        let mut returns: Vec<f64> = vec![];
-        let mut solved = None;
-        let start = Instant::now();
-        while !t.done() {
-            let st = t.update()?;
-            returns.extend(t.finished_episodes().map(|e| e.episode_return));
-            let n = returns.len();
-            if solved.is_none() && n >= 20 && returns[n - 20..].iter().sum::<f64>() / 20.0 >= 475.0 {
-                solved = Some(st.global_step);
-            }
-        }
-        let secs = start.elapsed().as_secs_f64();
+    t.elapsed().as_secs_f64() * 1e6 / calls as f64
+}
+
+/// CartPole, the reference problem: 200k steps from scratch, one thread, seed `s`.
+fn bench_cartpole(s: u64, as_json: bool) -> Result<serde_json::Value, pushwork::Error> {
+    use pushwork::env::CartPole;
+    let cfg = PpoConfig {
+        num_envs: 4,
+        num_steps: 128,
+        total_steps: 200_000,
+        learning_rate: 2.5e-4,
+        minibatch_size: 128,
+        update_epochs: 4,
+        threads: 1,
+        ..PpoConfig::default()
+    };
+    let envs = (0..4).map(|_| CartPole::new()).collect();
+    let mut t = Trainer::new(envs, cfg, s)?;
+    let mut returns: Vec<f64> = vec![];
+    let mut solved = None;
+    let start = Instant::now();
+    while !t.done() {
+        let st = t.update()?;
+        returns.extend(t.finished_episodes().map(|e| e.episode_return));
         let n = returns.len();
-        let last20 = returns[n.saturating_sub(20)..].iter().sum::<f64>() / 20f64.min(n as f64).max(1.0);
-        cartpole.push(
-            json!({ "seed": s, "solved_at": solved, "last20": last20, "steps_per_second": 200_000.0 / secs }),
-        );
-        if !as_json {
-            println!("cartpole seed {s}: mean of the last 20 episodes {last20:.1}, reached 475 at {solved:?} steps, {:.0} steps/s (x{:.1} CleanRL's {CLEANRL_CARTPOLE_STEPS_PER_SECOND})", 200_000.0 / secs, 200_000.0 / secs / CLEANRL_CARTPOLE_STEPS_PER_SECOND);
+        if solved.is_none() && n >= 20 && returns[n - 20..].iter().sum::<f64>() / 20.0 >= 475.0 {
+            solved = Some(st.global_step);
         }
     }
+    let secs = start.elapsed().as_secs_f64();
+    let n = returns.len();
+    let last20 = returns[n.saturating_sub(20)..].iter().sum::<f64>() / 20f64.min(n as f64).max(1.0);
     if !as_json {
-        println!("ppo friction (1 thread): collection {collect_sps:.0} steps/s, update {learn_sps:.0} steps/s, overall {overall:.0} steps/s");
-        println!("policy inference (8-64-64-4, one observation): {infer_us:.3} us");
+        println!("cartpole seed {s}: mean of the last 20 episodes {last20:.1}, reached 475 at {solved:?} steps, {:.0} steps/s (x{:.1} CleanRL's {CLEANRL_CARTPOLE_STEPS_PER_SECOND})", 200_000.0 / secs, 200_000.0 / secs / CLEANRL_CARTPOLE_STEPS_PER_SECOND);
     }
-    Ok(json!({
-        "friction_collect_steps_per_second": collect_sps,
-        "friction_update_steps_per_second": learn_sps,
-        "friction_training_steps_per_second": overall,
-        "inference_us": infer_us,
-        "cartpole": cartpole,
-        "cleanrl_cartpole_steps_per_second": CLEANRL_CARTPOLE_STEPS_PER_SECOND,
-    }))
+    Ok(json!({ "seed": s, "solved_at": solved, "last20": last20, "steps_per_second": 200_000.0 / secs }))
 }
