@@ -4,12 +4,11 @@
 // Run: scripts/static-site.sh && (cd tests && node --test static.test.mjs)
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import { existsSync, mkdtempSync, rmSync, symlinkSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { launchChromium, serve } from './browser.mjs';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const DIST = path.join(ROOT, 'dist');
@@ -18,17 +17,8 @@ let servers = [];
 let browser;
 let tmp;
 
-async function serve(dir, port) {
-  const s = spawn('python3', ['-m', 'http.server', String(port), '--bind', '127.0.0.1', '--directory', dir], { stdio: 'ignore' });
-  servers.push(s);
-  for (let i = 0; i < 100; i++) {
-    try {
-      await fetch(`http://127.0.0.1:${port}/`);
-      return;
-    } catch {
-      await new Promise((r) => setTimeout(r, 100));
-    }
-  }
+async function serveHere(dir, port) {
+  servers.push(await serve(dir, port));
 }
 
 before(async () => {
@@ -37,13 +27,9 @@ before(async () => {
   // dist/ alone at a host's root, and under a project path (a folder holding only a link to it).
   tmp = mkdtempSync(path.join(os.tmpdir(), 'pushwork-site-'));
   symlinkSync(DIST, path.join(tmp, 'pushwork'));
-  await serve(DIST, PORT);
-  await serve(tmp, PORT + 1);
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--disable-quic', '--no-first-run'],
-  });
+  await serveHere(DIST, PORT);
+  await serveHere(tmp, PORT + 1);
+  browser = await launchChromium();
 });
 
 after(async () => {

@@ -81,6 +81,25 @@ function legend(ctx, items, x0, y, maxX) {
   return y;
 }
 
+/** The axis titles and the two axis lines of a chart with margins `m` on a w x h canvas. */
+function axes(ctx, opts, m, w, h) {
+  ctx.fillStyle = INK;
+  if (opts.xLabel) ctx.fillText(opts.xLabel, m.l + (w - m.l - m.r) / 2, h - 4);
+  if (opts.yLabel) {
+    ctx.save();
+    ctx.translate(12, m.t + (h - m.t - m.b) / 2);
+    ctx.rotate(-Math.PI / 2);
+    ctx.fillText(opts.yLabel, 0, 0);
+    ctx.restore();
+  }
+  ctx.strokeStyle = MUTED;
+  ctx.beginPath();
+  ctx.moveTo(m.l, m.t);
+  ctx.lineTo(m.l, h - m.b);
+  ctx.lineTo(w - m.r, h - m.b);
+  ctx.stroke();
+}
+
 /**
  * A line chart. `series`: [{ label, color, dash, marker, points: [[x, y], ...] }] (NaN y: a gap;
  * a point with no neighbour is drawn as its marker). `opts`: { xLabel, yLabel, xMin, xMax, yMin,
@@ -118,21 +137,7 @@ export function lineChart(canvas, series, opts = {}) {
   for (const v of ticks(xMin, xMax, Math.max(2, Math.floor((w - m.l) / 70)))) {
     ctx.fillText(fmt(v), X(v), h - m.b + 15);
   }
-  ctx.fillStyle = INK;
-  if (opts.xLabel) ctx.fillText(opts.xLabel, m.l + (w - m.l - m.r) / 2, h - 4);
-  if (opts.yLabel) {
-    ctx.save();
-    ctx.translate(12, m.t + (h - m.t - m.b) / 2);
-    ctx.rotate(-Math.PI / 2);
-    ctx.fillText(opts.yLabel, 0, 0);
-    ctx.restore();
-  }
-  ctx.strokeStyle = MUTED;
-  ctx.beginPath();
-  ctx.moveTo(m.l, m.t);
-  ctx.lineTo(m.l, h - m.b);
-  ctx.lineTo(w - m.r, h - m.b);
-  ctx.stroke();
+  axes(ctx, opts, m, w, h);
   for (const r of refs) {
     ctx.strokeStyle = r.color;
     ctx.setLineDash([2, 3]);
@@ -235,21 +240,7 @@ export function barChart(canvas, series, labels, opts = {}) {
       }
     });
   });
-  ctx.fillStyle = INK;
-  if (opts.xLabel) ctx.fillText(opts.xLabel, m.l + (w - m.l - m.r) / 2, h - 4);
-  if (opts.yLabel) {
-    ctx.save();
-    ctx.translate(12, m.t + (h - m.t - m.b) / 2);
-    ctx.rotate(-Math.PI / 2);
-    ctx.fillText(opts.yLabel, 0, 0);
-    ctx.restore();
-  }
-  ctx.strokeStyle = MUTED;
-  ctx.beginPath();
-  ctx.moveTo(m.l, m.t);
-  ctx.lineTo(m.l, h - m.b);
-  ctx.lineTo(w - m.r, h - m.b);
-  ctx.stroke();
+  axes(ctx, opts, m, w, h);
   const total = (s) => s.counts.reduce((a, b) => a + b, 0);
   canvas.dataset.bars = String(series.reduce((a, s) => a + total(s), 0));
   const text = series.map((s) => `${s.label}: ${labels.map((l, i) => `${l}: ${s.counts[i] || 0}`).join(', ')}`).join('; ');

@@ -384,32 +384,6 @@ impl Policy {
     }
 }
 
-/// The CSV that `pushwork train` writes beside the policy (the same header and rows).
-pub(crate) const CSV_HEADER: &str = "update,global_step,episodes,success_rate,success_energy,success_exact_work,mean_return,pg_loss,v_loss,entropy,approx_kl,clipfrac,explained_variance,learning_rate,lagrange_multiplier,episode_energy,cost_v_loss";
-
-pub(crate) fn csv_row(s: &UpdateStats) -> String {
-    format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        s.update,
-        s.global_step,
-        s.episodes,
-        s.success_rate,
-        s.success_energy,
-        s.success_exact_work,
-        s.mean_return,
-        s.pg_loss,
-        s.v_loss,
-        s.entropy,
-        s.approx_kl,
-        s.clipfrac,
-        s.explained_variance,
-        s.learning_rate,
-        s.lagrange_multiplier,
-        s.episode_energy,
-        s.cost_v_loss
-    )
-}
-
 /// Trains the recipe (`Recipe` JSON) with the GIL released, calling `progress(stats_json)` after
 /// every update (with the GIL; an exception from it stops training and is raised). Writes the
 /// policy file to `out` and the metrics CSV beside it, byte for byte as `pushwork train --out out`
@@ -430,11 +404,11 @@ fn train(
     let command = recipe.command(&out_path);
     let result: Result<(String, String), PyErr> = py.detach(|| {
         let mut trainer = recipe.trainer().map_err(to_py)?;
-        let mut csv = String::from(CSV_HEADER);
+        let mut csv = String::from(UpdateStats::CSV_HEADER);
         csv.push('\n');
         while !trainer.done() {
             let s = trainer.update().map_err(to_py)?;
-            csv.push_str(&csv_row(&s));
+            csv.push_str(&s.csv_row());
             csv.push('\n');
             Python::attach(|py| -> PyResult<()> {
                 py.check_signals()?;

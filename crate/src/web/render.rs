@@ -360,27 +360,15 @@ impl JsRenderer {
         ctx.set_line_width(1.5);
         ctx.set_stroke_style_str("rgba(29, 35, 48, 0.28)");
         for path in &self.ghosts {
-            ctx.begin_path();
-            for (i, p) in path.iter().enumerate() {
-                let (x, y) = (self.x(p[0] as f64), self.y(p[1] as f64));
-                if i == 0 {
-                    ctx.move_to(x, y);
-                } else {
-                    ctx.line_to(x, y);
-                }
-            }
-            ctx.stroke();
+            self.stroke_polyline(path);
         }
     }
 
-    fn draw_paths(&self, env: &JsEnv, cfg: &TaskConfig) {
+    /// Strokes a path of world points in the current style.
+    fn stroke_polyline(&self, path: &[[f32; 2]]) {
         let ctx = &self.ctx;
-        let rec = env.env.recorder();
-        ctx.set_line_width(2.0);
-        let _ = ctx.set_line_dash(&js_sys::Array::of2(&4.0.into(), &3.0.into()));
-        ctx.set_stroke_style_str("#7a7f8a");
         ctx.begin_path();
-        for (i, p) in rec.robot_path.iter().enumerate() {
+        for (i, p) in path.iter().enumerate() {
             let (x, y) = (self.x(p[0] as f64), self.y(p[1] as f64));
             if i == 0 {
                 ctx.move_to(x, y);
@@ -389,6 +377,15 @@ impl JsRenderer {
             }
         }
         ctx.stroke();
+    }
+
+    fn draw_paths(&self, env: &JsEnv, cfg: &TaskConfig) {
+        let ctx = &self.ctx;
+        let rec = env.env.recorder();
+        ctx.set_line_width(2.0);
+        let _ = ctx.set_line_dash(&js_sys::Array::of2(&4.0.into(), &3.0.into()));
+        ctx.set_stroke_style_str("#7a7f8a");
+        self.stroke_polyline(&rec.robot_path);
         let _ = ctx.set_line_dash(&js_sys::Array::new());
         ctx.set_line_width(3.0);
         for path in &rec.box_paths {

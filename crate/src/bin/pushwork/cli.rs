@@ -336,31 +336,6 @@ pub fn main() -> i32 {
     }
 }
 
-const CSV_HEADER: &str = "update,global_step,episodes,success_rate,success_energy,success_exact_work,mean_return,pg_loss,v_loss,entropy,approx_kl,clipfrac,explained_variance,learning_rate,lagrange_multiplier,episode_energy,cost_v_loss";
-
-fn csv_row(s: &UpdateStats) -> String {
-    format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        s.update,
-        s.global_step,
-        s.episodes,
-        s.success_rate,
-        s.success_energy,
-        s.success_exact_work,
-        s.mean_return,
-        s.pg_loss,
-        s.v_loss,
-        s.entropy,
-        s.approx_kl,
-        s.clipfrac,
-        s.explained_variance,
-        s.learning_rate,
-        s.lagrange_multiplier,
-        s.episode_energy,
-        s.cost_v_loss
-    )
-}
-
 fn train_command(args: &TrainArgs, out: &Path, as_json: bool, quiet: bool) -> Result<(), Error> {
     let started = Instant::now();
     let recipe = args.recipe()?;
@@ -385,10 +360,10 @@ fn train_command(args: &TrainArgs, out: &Path, as_json: bool, quiet: bool) -> Re
     bar.finish_and_clear();
     trained.file.write(out)?;
     let csv_path = out.with_extension("csv");
-    let mut csv = String::from(CSV_HEADER);
+    let mut csv = String::from(UpdateStats::CSV_HEADER);
     csv.push('\n');
     for s in &trained.history {
-        csv.push_str(&csv_row(s));
+        csv.push_str(&s.csv_row());
         csv.push('\n');
     }
     write_atomically(&csv_path, csv.as_bytes())?;

@@ -83,6 +83,35 @@ pub struct UpdateStats {
     pub cost_v_loss: f32,
 }
 
+impl UpdateStats {
+    /// The header of the per-update CSV that `pushwork train` (and Python's `train`) write.
+    pub const CSV_HEADER: &'static str = "update,global_step,episodes,success_rate,success_energy,success_exact_work,mean_return,pg_loss,v_loss,entropy,approx_kl,clipfrac,explained_variance,learning_rate,lagrange_multiplier,episode_energy,cost_v_loss";
+
+    /// This update as a row of that CSV.
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            self.update,
+            self.global_step,
+            self.episodes,
+            self.success_rate,
+            self.success_energy,
+            self.success_exact_work,
+            self.mean_return,
+            self.pg_loss,
+            self.v_loss,
+            self.entropy,
+            self.approx_kl,
+            self.clipfrac,
+            self.explained_variance,
+            self.learning_rate,
+            self.lagrange_multiplier,
+            self.episode_energy,
+            self.cost_v_loss
+        )
+    }
+}
+
 /// Per-env rollout state and storage (env-major, so that envs roll out independently).
 struct Worker<E> {
     env: E,
