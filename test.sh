@@ -24,8 +24,8 @@ cargo test --locked
 echo "== wasm-pack test --node"
 wasm-pack test --node crate --release
 build_pkg
-echo "== the JS boundary under random values, the npm package, the README's JS, the embed page"
-(cd tests && node --test boundary.test.mjs package.test.mjs readme.test.mjs embed.test.mjs)
+echo "== the JS boundary under random values, the npm package, the README's JS, the embed page, the lab's model and URL"
+(cd tests && node --test boundary.test.mjs package.test.mjs readme.test.mjs embed.test.mjs lab.test.mjs url.test.mjs)
 echo "== the static site (dist/ served alone)"
 SKIP_PACKAGE=1 scripts/static-site.sh
 (cd tests && node --test static.test.mjs)

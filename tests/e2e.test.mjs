@@ -1,6 +1,6 @@
 // End to end in a real browser: headless Chromium (Debian's package) driven by playwright-core,
 // against the lab served on 127.0.0.1. Run by node's test runner from tests/ (see test.sh). Each
-// dead end that a teacher hit in the lab before (issue 11) has a test here; screenshots at desktop
+// dead end that a teacher hit in the lab before has a test here; screenshots at desktop
 // and phone sizes are written to tests/screenshots/.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -48,8 +48,8 @@ const robot = async (page, side = 'a') => (await page.getAttribute(`#canvas-${si
 const errorText = async (page) => ((await page.isVisible('#error')) ? page.textContent('#error') : '');
 
 async function fan(page) {
-  await page.waitForFunction(() => window.pushworkLab.fanDone > 0 && window.pushworkLab.fanDone === window.pushworkLab.fanJob, null, { timeout: 60000 });
-  return lab(page, () => window.pushworkLab.fan);
+  await page.waitForFunction(() => window.pushworkLab.fan.settled, null, { timeout: 60000 });
+  return lab(page, () => window.pushworkLab.fan.summary);
 }
 
 async function playToEnd(page) {
@@ -57,7 +57,7 @@ async function playToEnd(page) {
   await page.click('#play');
   await page.waitForFunction(() => {
     const l = window.pushworkLab.lab;
-    return l.over && l.t >= l.recorded && !window.pushworkLab.playing;
+    return l.over && l.t >= l.recorded && !window.pushworkLab.playback.playing;
   }, null, { timeout: 60000 });
 }
 
@@ -79,6 +79,11 @@ test('the page loads without errors, with Play and both panes above the fold at 
   await fan(page);
   await shot(page, 'desktop-friction.png');
   assert.deepEqual(page.errors, []);
+  // Both panes come from the one pane markup of index.html, the same but for their side.
+  const html = readFileSync(path.join(ROOT, 'web/index.html'), 'utf8');
+  assert.equal(html.match(/class="pane"/g).length, 1, 'index.html holds one pane markup');
+  const shape = (side) => page.$eval(`#pane-${side}`, (e, s) => [...e.querySelectorAll('*')].map((n) => `${n.tagName}#${n.id.replace(`-${s}`, '')}.${n.className}`).join(' '), side);
+  assert.equal(await shape('a'), await shape('b'));
   await page.close();
 });
 
@@ -192,7 +197,7 @@ test('dead end: Stop keeps the panes and names the partial policy; a training fi
   await page.selectOption('#train-cost', 'none');
   await page.selectOption('#train-steps', '100000');
   await page.click('#train-start');
-  await page.waitForFunction(() => window.pushworkLab.trainCurve.length >= 2, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.pushworkLab.training.curve.length >= 2, null, { timeout: 60000 });
   await page.click('#train-stop');
   await page.waitForFunction(() => /Stopped/.test(document.getElementById('train-status').textContent), null, { timeout: 60000 });
   assert.equal(await page.$eval('#policy-a', (e) => e.value), leftBefore);
@@ -202,7 +207,7 @@ test('dead end: Stop keeps the panes and names the partial policy; a training fi
   assert.ok(await page.evaluate(() => Number(document.getElementById('chart-train').dataset.points) >= 2));
   // Train again and switch the task while it runs.
   await page.click('#train-start');
-  await page.waitForFunction(() => window.pushworkLab.trainCurve.length >= 1, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.pushworkLab.training.curve.length >= 1, null, { timeout: 60000 });
   await page.selectOption('#task', 'mass');
   await page.waitForFunction(() => /Done/.test(document.getElementById('train-status').textContent), null, { timeout: 180000 });
   assert.match(await page.textContent('#train-status'), /friction/);
@@ -346,7 +351,7 @@ test('dragging the box sets a new start in both panes, kept in the URL', async (
   const screen = await lab(page, () => {
     const l = window.pushworkLab;
     const f = Array.from(l.lab.panes[0].env.frame());
-    const r = l.renderers.a;
+    const r = l.panes.a.renderer;
     // Find the canvas point of the box centre by searching worldAt (the inverse transform).
     const c = document.getElementById('canvas-a');
     let best = null;

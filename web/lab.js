@@ -2,17 +2,46 @@
 // start, a moved goal), the catalogue of policies (shipped, trained here, imported), and two panes
 // stepped in lockstep. Every step's action is recorded, so that stepping back and scrubbing the
 // timeline replay the episode exactly (the policies are greedy and the physics deterministic).
-// It runs in the page and under Node (tests/lab.test.mjs) alike.
+// What it knows of the engine (task names, actions, the stop action, the ranges of the physics
+// edits, the start noise) it reads from the engine's `constants()`, so that nothing of Rust is
+// copied here. It runs in the page and under Node alike (tests/lab.test.mjs).
 
 export const KEYBOARD = 'keyboard';
-export const TASKS = ['friction', 'mass-near', 'mass'];
+/** The lab's own names of the tasks it shows, in the order it shows them (presentation only:
+ * which tasks exist is the engine's `constants().tasks`). */
 export const TASK_LABELS = {
   friction: 'Variable friction (the paper\u2019s scene)',
   'mass-near': 'Variable mass: heavy box ahead, light box behind',
   mass: 'Variable mass: the paper\u2019s eight layouts',
 };
-export const ACTIONS = ['forward', 'turn left', 'turn right', 'stop'];
-export const STOP = 3;
+/** The largest seed the lab takes (its evaluations use seed + 1000, training seed + 1). */
+export const MAX_SEED = 2 ** 31;
+
+/** What the lab takes from the engine: `{ tasks, boxes, configurations, actions, stop, drives,
+ * costVariants, startNoise, mu: { min, max }, mass: { min, max }, maxBoxes, maxPolicyBytes }`. */
+export function engineFacts(wasm) {
+  const c = wasm.constants();
+  return {
+    tasks: c.tasks.map((t) => t.name),
+    boxes: Object.fromEntries(c.tasks.map((t) => [t.name, t.boxes])),
+    configurations: Object.fromEntries(c.tasks.map((t) => [t.name, t.configurations])),
+    actions: c.actions.map((a) => a.replace(/-/g, ' ')),
+    stop: c.stopAction,
+    drives: c.drives,
+    costVariants: c.costVariants,
+    startNoise: c.startNoise,
+    mu: { ...c.editRanges.mu },
+    mass: { ...c.editRanges.mass },
+    maxBoxes: c.editRanges.boxes,
+    maxPolicyBytes: c.maxPolicyBytes,
+  };
+}
+
+/** The tasks in the order the lab shows them: those it has a name for first, then the rest. */
+export function taskOrder(facts) {
+  const named = Object.keys(TASK_LABELS).filter((t) => facts.tasks.includes(t));
+  return named.concat(facts.tasks.filter((t) => !named.includes(t)));
+}
 
 /** A fresh scene of a task. */
 export function defaultScene(task = 'friction') {
@@ -26,23 +55,26 @@ export function editOptions(edits) {
   return o;
 }
 
-/** Checks physics edits before anything is rebuilt; returns a list of problems (empty if none). */
-export function checkEdits(edits, boxes) {
+/** Checks physics edits against the engine's ranges (`facts`) before anything is rebuilt;
+ * returns a list of problems (empty if none). */
+export function checkEdits(edits, boxes, facts) {
   const problems = [];
+  const { mu, mass } = facts;
   for (const k of ['muBelow', 'muAbove']) {
     const v = edits[k];
     if (v === undefined || v === null) continue;
-    if (typeof v !== 'number' || !Number.isFinite(v)) problems.push(`${k === 'muBelow' ? 'mu below' : 'mu above'} must be a number`);
-    else if (v < 0 || v > 5) problems.push(`${k === 'muBelow' ? 'mu below' : 'mu above'} must be between 0 and 5, not ${v}`);
+    const name = k === 'muBelow' ? 'mu below' : 'mu above';
+    if (typeof v !== 'number' || !Number.isFinite(v)) problems.push(`${name} must be a number`);
+    else if (v < mu.min || v > mu.max) problems.push(`${name} must be from ${mu.min} to ${mu.max}, not ${v}`);
   }
   if (edits.masses) {
     if (edits.masses.length !== boxes) problems.push(`give ${boxes} box mass${boxes > 1 ? 'es' : ''}, not ${edits.masses.length}`);
     for (const m of edits.masses) {
       if (typeof m !== 'number' || !Number.isFinite(m)) problems.push('every mass must be a number');
-      else if (m <= 0 || m > 1000) problems.push(`a box mass must be above 0 and at most 1000 kg, not ${m}`);
+      else if (m < mass.min || m > mass.max) problems.push(`a box mass must be from ${mass.min} to ${mass.max} kg, not ${m}`);
     }
   }
-  if (edits.drive && !['fetch', 'servo'].includes(edits.drive)) problems.push(`drive must be fetch or servo, not ${edits.drive}`);
+  if (edits.drive !== undefined && edits.drive !== null && !facts.drives.includes(edits.drive)) problems.push(`drive must be ${facts.drives.join(' or ')}, not ${edits.drive}`);
   return problems;
 }
 
@@ -96,19 +128,21 @@ export class Entry {
   }
 }
 
-/** The policies by id, each for one task. */
+/** The policies by id, each for one of the engine's tasks. */
 export class Catalogue {
-  constructor(wasm) {
+  constructor(wasm, facts = engineFacts(wasm)) {
     this.wasm = wasm;
+    this.facts = facts;
     this.entries = new Map();
     this.counter = 0;
   }
 
   add(opts) {
     const e = new Entry(this.wasm, opts);
-    if (!TASKS.includes(e.task)) {
+    const tasks = this.facts.tasks;
+    if (!tasks.includes(e.task)) {
       e.free();
-      throw new Error(`the policy was trained for the task "${e.task}", which this lab does not offer (${TASKS.join(', ')})`);
+      throw new Error(`the policy was trained for the task "${e.task}", which this lab does not offer (${tasks.join(', ')})`);
     }
     const old = this.entries.get(e.id);
     if (old) old.free();
@@ -147,14 +181,14 @@ export class Pane {
 
 /** The two panes over one scene, stepped together; `t` is the step both panes show. */
 export class Lab {
-  constructor(wasm, catalogue) {
+  constructor(wasm, catalogue, facts = catalogue.facts) {
     this.wasm = wasm;
+    this.facts = facts;
     this.catalogue = catalogue;
     this.baseConfigs = {};
     this.scene = defaultScene();
     this.panes = [new Pane('a', null), new Pane('b', null)];
     this.t = 0;
-    this.keyAction = STOP;
   }
 
   config() {
@@ -207,17 +241,18 @@ export class Lab {
     this.t = 0;
   }
 
-  /** The action a pane takes now, and the policy's probabilities (null for the keyboard). */
-  decide(pane) {
+  /** The action a pane takes now (`keyAction` for the keyboard), and the policy's
+   * probabilities (null for the keyboard). */
+  decide(pane, keyAction) {
     const entry = this.entryOf(pane);
-    if (!entry) return { action: this.keyAction, probabilities: null };
+    if (!entry) return { action: keyAction, probabilities: null };
     const obs = pane.env.observation();
     return { action: entry.policy.act(obs), probabilities: Array.from(entry.policy.probabilities(obs)) };
   }
 
-  stepPane(pane, recorded) {
+  stepPane(pane, recorded, keyAction = this.facts.stop) {
     if (pane.over) return;
-    const { action, probabilities } = recorded !== undefined ? { action: recorded.action, probabilities: recorded.probabilities } : this.decide(pane);
+    const { action, probabilities } = recorded !== undefined ? { action: recorded.action, probabilities: recorded.probabilities } : this.decide(pane, keyAction);
     const r = pane.env.step(action);
     pane.actions.length = pane.results.length;
     pane.actions.push(action);
@@ -228,12 +263,12 @@ export class Lab {
   }
 
   /** One step of both panes (past the recorded history: new decisions; a keyboard pane's future
-   * is forgotten once it steps anew). */
-  step() {
+   * is forgotten once it steps anew). A keyboard pane takes `keyAction` (default: stop). */
+  step(keyAction = this.facts.stop) {
     for (const p of this.panes) {
       // Stepping after a step back: drop what was recorded beyond t.
       if (p.results.length > this.t) this.truncate(p, this.t);
-      this.stepPane(p);
+      this.stepPane(p, undefined, keyAction);
     }
     this.t += 1;
   }
@@ -290,60 +325,64 @@ export class Lab {
     return pane.results.slice(0, this.t);
   }
 
-  /** Moves a body (robot, box i) or the goal to (x, y) at step 0; returns false (the lab
-   * unchanged) if it would overlap something or leave the room. */
-  drag(kind, index, x, y) {
-    const before = { placement: this.scene.placement, goal: this.scene.goal };
-    if (kind === 'goal') {
-      const cfg = this.config();
-      if (cfg.goal.kind === 'region') {
-        const r = cfg.goal.region;
-        const [w, h] = [r.xMax - r.xMin, r.yMax - r.yMin];
-        const room = cfg.room;
-        const cx = Math.max(room.xMin + w / 2, Math.min(room.xMax - w / 2, x));
-        const cy = Math.max(room.yMin + h / 2, Math.min(room.yMax - h / 2, y));
-        this.scene.goal = { xMin: cx - w / 2, xMax: cx + w / 2, yMin: cy - h / 2, yMax: cy + h / 2 };
-      } else {
-        this.scene.goal = { x, y };
-      }
-    } else {
-      if (this.t > 0) this.seek(0);
-      const f = Array.from(this.panes[0].env.frame());
-      const pose = (j) => ({ x: f[3 * j], y: f[3 * j + 1], angle: f[3 * j + 2] });
-      const placement = { robot: pose(0), boxes: [] };
-      for (let j = 1; j < f.length / 3; j++) placement.boxes.push(pose(j));
-      const target = kind === 'robot' ? placement.robot : placement.boxes[index];
-      target.x = x;
-      target.y = y;
-      this.scene.placement = placement;
-    }
-    try {
-      this.rebuild();
-      return true;
-    } catch {
-      this.scene.placement = before.placement;
-      this.scene.goal = before.goal;
-      this.rebuild();
-      return false;
-    }
-  }
-
-  /** Turns the robot of a dragged start (radians). */
-  turnRobot(delta) {
+  /** The start (step 0) as a dragged placement: the robot's and each box's pose. */
+  startPlacement() {
     if (this.t > 0) this.seek(0);
     const f = Array.from(this.panes[0].env.frame());
     const pose = (j) => ({ x: f[3 * j], y: f[3 * j + 1], angle: f[3 * j + 2] });
     const placement = { robot: pose(0), boxes: [] };
     for (let j = 1; j < f.length / 3; j++) placement.boxes.push(pose(j));
-    placement.robot.angle += delta;
-    const before = this.scene.placement;
-    this.scene.placement = placement;
+    return placement;
+  }
+
+  /** Changes the scene's start or goal (`change` edits `this.scene`) and rebuilds; if the engine
+   * refuses the scene, restores it and returns why (null when it was taken). */
+  changeStart(change) {
+    const before = { placement: this.scene.placement, goal: this.scene.goal };
+    change(this.scene);
     try {
       this.rebuild();
+      return null;
     } catch (e) {
-      this.scene.placement = before;
+      Object.assign(this.scene, before);
       this.rebuild();
-      throw e;
+      return String((e && e.message) || e);
     }
+  }
+
+  /** Moves a body (robot, box i) or the goal to (x, y) at step 0. Returns null, or why not (the
+   * lab unchanged): it would overlap something or leave the room. */
+  drag(kind, index, x, y) {
+    if (kind === 'goal') {
+      const cfg = this.config();
+      return this.changeStart((scene) => {
+        if (cfg.goal.kind === 'region') {
+          const r = cfg.goal.region;
+          const [w, h] = [r.xMax - r.xMin, r.yMax - r.yMin];
+          const room = cfg.room;
+          const cx = Math.max(room.xMin + w / 2, Math.min(room.xMax - w / 2, x));
+          const cy = Math.max(room.yMin + h / 2, Math.min(room.yMax - h / 2, y));
+          scene.goal = { xMin: cx - w / 2, xMax: cx + w / 2, yMin: cy - h / 2, yMax: cy + h / 2 };
+        } else {
+          scene.goal = { x, y };
+        }
+      });
+    }
+    const placement = this.startPlacement();
+    const target = kind === 'robot' ? placement.robot : placement.boxes[index];
+    target.x = x;
+    target.y = y;
+    return this.changeStart((scene) => {
+      scene.placement = placement;
+    });
+  }
+
+  /** Turns the robot of the start (radians); returns null, or why not (the lab unchanged). */
+  turnRobot(delta) {
+    const placement = this.startPlacement();
+    placement.robot.angle += delta;
+    return this.changeStart((scene) => {
+      scene.placement = placement;
+    });
   }
 }

@@ -1,9 +1,10 @@
 // The lab's state in the URL's hash, so that a teacher can send a link to the exact scene:
 // task, seed, configuration, mu, masses, drive, a dragged start, a moved goal and the two
 // policies. Parsing never throws: each bad parameter becomes a message naming it, and the rest is
-// kept.
+// kept. What is valid (tasks, ranges, drives) is the engine's, from `engineFacts` (lab.js).
+// Tested under Node by tests/url.test.mjs.
 
-import { TASKS } from './lab.js';
+import { MAX_SEED } from './lab.js';
 
 const num = (s) => (s === null || s.trim() === '' ? NaN : Number(s));
 
@@ -41,15 +42,16 @@ export function toHash(scene, policies) {
   return p.toString();
 }
 
-/** Reads a hash: `{ scene, policies: [a, b], problems }`, the scene holding only what was given. */
-export function fromHash(hash) {
+/** Reads a hash against the engine's `facts`: `{ scene, policies: [a, b], problems }`, the scene
+ * holding only what was given and valid. */
+export function fromHash(hash, facts) {
   const p = new URLSearchParams(hash.replace(/^#/, ''));
   const problems = [];
   const scene = { edits: {} };
   const task = p.get('task');
   if (task !== null) {
-    if (TASKS.includes(task)) scene.task = task;
-    else problems.push(`task: "${task}" is not one of ${TASKS.join(', ')}`);
+    if (facts.tasks.includes(task)) scene.task = task;
+    else problems.push(`task: "${task}" is not one of ${facts.tasks.join(', ')}`);
   }
   const int = (name, max) => {
     const s = p.get(name);
@@ -61,27 +63,32 @@ export function fromHash(hash) {
     }
     return v;
   };
-  const seed = int('seed', 2 ** 31);
+  const seed = int('seed', MAX_SEED);
   if (seed !== undefined) scene.seed = seed;
-  const config = int('config', 63);
+  const configurations = scene.task ? facts.configurations[scene.task] : Math.max(...Object.values(facts.configurations));
+  const config = int('config', configurations - 1);
   if (config !== undefined) scene.configuration = config;
   for (const k of ['muBelow', 'muAbove']) {
     const s = p.get(k);
     if (s === null) continue;
     const v = num(s);
-    if (!Number.isFinite(v) || v < 0 || v > 5) problems.push(`${k}: expected a number from 0 to 5, got "${s}"`);
+    if (!Number.isFinite(v) || v < facts.mu.min || v > facts.mu.max) problems.push(`${k}: expected a number from ${facts.mu.min} to ${facts.mu.max}, got "${s}"`);
     else scene.edits[k] = v;
   }
   const masses = p.get('masses');
   if (masses !== null) {
     const ms = masses.split(',').map(num);
-    if (ms.length < 1 || ms.length > 4 || ms.some((m) => !(m > 0 && m <= 1000))) problems.push(`masses: expected 1 to 4 masses above 0 and at most 1000 kg, got "${masses}"`);
-    else scene.edits.masses = ms;
+    const { min, max } = facts.mass;
+    const count = scene.task ? facts.boxes[scene.task] : null;
+    const counted = count === null ? ms.length >= 1 && ms.length <= facts.maxBoxes : ms.length === count;
+    if (!counted || ms.some((m) => !(m >= min && m <= max))) {
+      problems.push(`masses: expected ${count === null ? `1 to ${facts.maxBoxes}` : count} masses from ${min} to ${max} kg, got "${masses}"`);
+    } else scene.edits.masses = ms;
   }
   const drive = p.get('drive');
   if (drive !== null) {
-    if (drive === 'fetch' || drive === 'servo') scene.edits.drive = drive;
-    else problems.push(`drive: expected fetch or servo, got "${drive}"`);
+    if (facts.drives.includes(drive)) scene.edits.drive = drive;
+    else problems.push(`drive: expected ${facts.drives.join(' or ')}, got "${drive}"`);
   }
   const robot = p.get('robot');
   const boxes = p.get('boxes');

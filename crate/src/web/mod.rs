@@ -21,6 +21,7 @@ use crate::math::SeededRng;
 use crate::sim::robot::{Action, DriveModel};
 use crate::task::config::{ObservationFrame, TaskConfig, MAX_CONFIG_BYTES};
 use crate::task::cost::{CostVariant, EnergyKind};
+use crate::task::MAX_BOXES;
 use crate::train::checkpoint::MAX_CHECKPOINT_BYTES;
 use crate::train::{training_shaping, START_NOISE};
 use crate::web::convert::{bad, integer, js, options, string, to_js, MAX_SAFE_INTEGER};
@@ -173,6 +174,28 @@ pub fn bench_env(
     Ok(episodes)
 }
 
+/// The ranges `TaskConfig::validate` accepts for the physics edits a page offers: mu of a band
+/// and a box's mass. The core checks them with literals; tests/lab.test.mjs checks these against
+/// the engine (each end accepted, just beyond it refused), so that the two cannot drift apart.
+const MU_RANGE: Range = Range { min: 0.0, max: 10.0 };
+const MASS_RANGE: Range = Range { min: 0.1, max: 1000.0 };
+
+/// A closed range of values.
+#[derive(Serialize)]
+struct Range {
+    min: f64,
+    max: f64,
+}
+
+/// The edits a page offers, as `constants()` describes them.
+#[derive(Serialize)]
+struct EditRanges {
+    mu: Range,
+    mass: Range,
+    /// Most boxes a scene may hold.
+    boxes: usize,
+}
+
 /// A task as `constants()` describes it.
 #[derive(Serialize)]
 struct TaskInfo {
@@ -195,6 +218,7 @@ struct Constants {
     actions: Vec<&'static str>,
     stop_action: usize,
     start_noise: f64,
+    edit_ranges: EditRanges,
     max_policy_bytes: usize,
     max_config_bytes: usize,
     max_checkpoint_bytes: usize,
@@ -209,7 +233,8 @@ struct Constants {
 }
 
 /// The engine's constants: tasks (boxes, configurations, observation sizes), the names of the
-/// cost variants, energies, drives, observation frames and actions, and every limit.
+/// cost variants, energies, drives, observation frames and actions, the ranges of the physics
+/// edits, and every limit.
 #[wasm_bindgen(unchecked_return_type = "Constants")]
 pub fn constants() -> Result<JsValue, JsError> {
     let tasks = TaskConfig::NAMES
@@ -235,6 +260,7 @@ pub fn constants() -> Result<JsValue, JsError> {
         actions: Action::ALL.iter().map(|a| a.name()).collect(),
         stop_action: Action::Stop as usize,
         start_noise: START_NOISE,
+        edit_ranges: EditRanges { mu: MU_RANGE, mass: MASS_RANGE, boxes: MAX_BOXES },
         max_policy_bytes: MAX_POLICY_BYTES,
         max_config_bytes: MAX_CONFIG_BYTES,
         max_checkpoint_bytes: MAX_CHECKPOINT_BYTES,

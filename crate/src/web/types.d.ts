@@ -226,7 +226,11 @@ export interface TaskInfo { name: string; boxes: number; configurations: number;
 export interface Constants {
   version: string; tasks: TaskInfo[]; costVariants: CostVariant[]; energyKinds: EnergyKind[];
   drives: Drive[]; observationFrames: ObservationFrame[]; actions: string[]; stopAction: number;
-  startNoise: number; maxPolicyBytes: number; maxConfigBytes: number; maxCheckpointBytes: number;
+  startNoise: number;
+  /** What `TaskConfig` validation accepts for the physics edits: mu of a band, a box's mass (kg),
+   * and the most boxes a scene may hold. */
+  editRanges: { mu: { min: number; max: number }; mass: { min: number; max: number }; boxes: number };
+  maxPolicyBytes: number; maxConfigBytes: number; maxCheckpointBytes: number;
   maxEvalEpisodes: number;
   /** Most physics substeps one `evaluatePolicy` may run (episodes x maxSteps x substeps). */
   maxEvalSubsteps: number;

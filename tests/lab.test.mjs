@@ -1,0 +1,193 @@
+// web/lab.js under Node, on the real engine (pkg/, built by scripts/package.sh): what the lab
+// takes from the engine, its checks against what the engine accepts, the scene's config, the
+// catalogue, and two panes stepped, replayed and dragged exactly. Run: (cd tests && node --test
+// lab.test.mjs url.test.mjs).
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import {
+  Catalogue, KEYBOARD, Lab, TASK_LABELS, checkEdits, configurationCount, defaultScene, editOptions, engineFacts,
+  sceneConfig, taskOrder,
+} from '../web/lab.js';
+
+const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+const PKG = path.resolve(process.env.PUSHWORK_PKG || path.join(ROOT, 'pkg'));
+const wasm = await import(path.join(PKG, 'pushwork.js'));
+wasm.initSync({ module: readFileSync(path.join(PKG, 'pushwork_bg.wasm')) });
+const facts = engineFacts(wasm);
+const policy = (id) => readFileSync(path.join(ROOT, 'web', 'policies', `${id}.json`), 'utf8');
+
+/** Whether the engine takes these edits for a task (it throws an Error naming the field if not). */
+function engineTakes(task, edits) {
+  try {
+    new wasm.Env(task, edits).free();
+    return true;
+  } catch (e) {
+    assert.ok(e instanceof Error && e.message.length > 0);
+    return false;
+  }
+}
+
+function newLab(ids = ['friction-budget-90', 'friction-none']) {
+  const catalogue = new Catalogue(wasm, facts);
+  for (const id of new Set(ids)) catalogue.add({ id, text: policy(id), label: id, origin: 'shipped' });
+  const lab = new Lab(wasm, catalogue);
+  lab.panes.forEach((p, i) => {
+    p.policyId = ids[i];
+  });
+  return lab;
+}
+
+const frame = (lab, i = 0) => Array.from(lab.panes[i].env.frame());
+
+test('the facts are the engine constants: tasks, actions, the stop action, drives, the start noise', () => {
+  const c = wasm.constants();
+  assert.deepEqual(facts.tasks, c.tasks.map((t) => t.name));
+  assert.equal(facts.actions.length, c.actions.length);
+  assert.equal(facts.stop, c.stopAction);
+  assert.equal(facts.actions[facts.stop], 'stop');
+  assert.deepEqual(facts.drives, c.drives);
+  assert.equal(facts.startNoise, c.startNoise);
+  for (const t of facts.tasks) assert.equal(facts.boxes[t], new wasm.Env(t).config().boxes.length);
+  // The lab shows every task the engine has, each once.
+  assert.deepEqual([...taskOrder(facts)].sort(), [...facts.tasks].sort());
+  for (const t of Object.keys(TASK_LABELS)) assert.ok(facts.tasks.includes(t), `the lab names a task the engine lacks: ${t}`);
+});
+
+test('the edit ranges the engine exports are what it accepts: each end taken, just beyond refused', () => {
+  const { mu, mass } = facts;
+  assert.ok(engineTakes('friction', { muBelow: mu.min }) && engineTakes('friction', { muBelow: mu.max }));
+  assert.ok(!engineTakes('friction', { muBelow: mu.min - 1e-6 }) && !engineTakes('friction', { muBelow: mu.max + 1e-6 }));
+  assert.ok(engineTakes('mass', { masses: [mass.min, mass.max] }));
+  assert.ok(!engineTakes('mass', { masses: [mass.min - 1e-6, 10] }) && !engineTakes('mass', { masses: [10, mass.max + 1e-6] }));
+});
+
+test('checkEdits refuses exactly what the engine refuses (mu, masses, drives)', () => {
+  const cases = [];
+  for (const v of [-1, -0.01, 0, 0.2, 4.99, 5, 5.01, 7, 10, 10.01, 50, NaN, Infinity]) cases.push(['friction', { muBelow: v }], ['friction', { muAbove: v }]);
+  for (const m of [-1, 0, 0.01, 0.05, 0.1, 0.5, 10, 999, 1000, 1000.5, NaN]) cases.push(['mass', { masses: [m, 10] }], ['mass-near', { masses: [50, m] }]);
+  cases.push(['mass', { masses: [10] }], ['mass', { masses: [10, 10, 10] }], ['friction', { masses: [10, 10] }]);
+  for (const d of facts.drives.concat(['warp', ''])) cases.push(['friction', { drive: d }]);
+  const disagree = [];
+  for (const [task, edits] of cases) {
+    const boxes = new wasm.Env(task).config().boxes.length;
+    const lab = checkEdits(edits, boxes, facts).length === 0;
+    const engine = engineTakes(task, editOptions(edits));
+    if (lab !== engine) disagree.push(`${task} ${JSON.stringify(edits)}: lab ${lab ? 'takes' : 'refuses'}, engine ${engine ? 'takes' : 'refuses'}`);
+  }
+  assert.deepEqual(disagree, []);
+  // Each problem names its field.
+  assert.match(checkEdits({ muBelow: 11 }, 1, facts).join(), /mu below.*0 to 10/);
+  assert.match(checkEdits({ masses: [0.05, 10] }, 2, facts).join(), /mass.*0\.1 to 1000/);
+});
+
+test('the scene config: a dragged start is exact, a moved goal is the goal', () => {
+  const base = {};
+  const placement = { robot: { x: -2, y: -1, angle: 0.5 }, boxes: [{ x: -1, y: -1, angle: 0 }] };
+  const dragged = sceneConfig(wasm, { ...defaultScene('friction'), placement }, base, facts.startNoise);
+  assert.equal(dragged.startNoise, 0);
+  assert.deepEqual(dragged.robotStart, placement.robot);
+  assert.equal(dragged.layout.kind, 'fixed');
+  const moved = sceneConfig(wasm, { ...defaultScene('mass'), goal: { x: 0.3, y: -0.2 } }, base, facts.startNoise);
+  assert.deepEqual(moved.goal.centre, [0.3, -0.2]);
+  assert.equal(configurationCount(sceneConfig(wasm, defaultScene('mass'), base)), facts.configurations.mass);
+  assert.equal(configurationCount(sceneConfig(wasm, defaultScene('mass-near'), base)), facts.configurations['mass-near']);
+});
+
+test('the catalogue: shipped policies by task, fresh ids that never overwrite, a foreign task refused', () => {
+  const c = new Catalogue(wasm, facts);
+  c.add({ id: 'friction-none', text: policy('friction-none'), label: 'no cost', origin: 'shipped' });
+  c.add({ id: 'mass-none', text: policy('mass-none'), label: 'no cost', origin: 'shipped' });
+  assert.deepEqual(c.forTask('friction').map((e) => e.id), ['friction-none']);
+  assert.equal(c.get('mass-none').task, 'mass');
+  assert.equal(c.get('nope'), null);
+  const a = c.nextId('imported');
+  const b = c.nextId('imported');
+  assert.notEqual(a, b);
+  c.add({ id: a, text: policy('friction-none'), label: 'x', origin: 'imported' });
+  c.add({ id: b, text: policy('friction-none'), label: 'y', origin: 'imported' });
+  assert.equal(c.forTask('friction').length, 3);
+  const narrow = new Catalogue(wasm, { ...facts, tasks: ['friction'] });
+  assert.throws(() => narrow.add({ id: 'm', text: policy('mass-none'), label: 'm', origin: 'shipped' }), /task "mass".*does not offer/);
+  assert.throws(() => c.add({ id: 'bad', text: '{"format": "nope"', label: 'bad', origin: 'imported' }), Error);
+  assert.equal(c.get('bad'), null);
+});
+
+test('two panes step together; Back and seeking replay the episode exactly', () => {
+  const lab = newLab();
+  lab.rebuild();
+  const poses = [frame(lab, 1)];
+  for (let k = 0; k < 15; k++) {
+    lab.step();
+    poses.push(frame(lab, 1));
+  }
+  assert.equal(lab.t, 15);
+  assert.equal(lab.recorded, 15);
+  assert.equal(lab.shown(lab.panes[0]).length, 15);
+  lab.stepBack();
+  assert.equal(lab.t, 14);
+  assert.deepEqual(frame(lab, 1), poses[14]);
+  lab.seek(4);
+  assert.deepEqual(frame(lab, 1), poses[4]);
+  assert.equal(lab.recorded, 15, 'seeking back keeps the history');
+  lab.seek(15);
+  assert.deepEqual(frame(lab, 1), poses[15]);
+  lab.seek(99);
+  assert.equal(lab.t, 15);
+  // Each recorded step has the policy's probabilities, which sum to 1, and the greedy action.
+  for (const [k, probs] of lab.panes[0].probabilities.entries()) {
+    assert.ok(Math.abs(probs.reduce((a, b) => a + b, 0) - 1) < 1e-4);
+    assert.equal(lab.panes[0].actions[k], probs.indexOf(Math.max(...probs)));
+  }
+});
+
+test('a keyboard pane takes the key action, and stops without one', () => {
+  const lab = newLab();
+  lab.panes[0].policyId = KEYBOARD;
+  lab.rebuild();
+  const r0 = frame(lab);
+  lab.step(facts.actions.indexOf('forward'));
+  lab.step(facts.actions.indexOf('forward'));
+  assert.equal(lab.panes[0].actions.join(), '0,0');
+  assert.equal(lab.panes[0].probabilities[0], null);
+  lab.step();
+  assert.equal(lab.panes[0].actions[2], facts.stop);
+  assert.ok(frame(lab)[0] > r0[0], 'forward moved the robot');
+});
+
+test('dragging: a body moves in both panes; an overlap is refused and changes nothing', () => {
+  const lab = newLab();
+  lab.rebuild();
+  const f0 = frame(lab);
+  assert.equal(lab.drag('box', 0, f0[3], f0[4] + 0.3), null);
+  assert.ok(Math.abs(frame(lab)[4] - (f0[4] + 0.3)) < 1e-6);
+  assert.deepEqual(frame(lab, 0), frame(lab, 1));
+  const placed = structuredClone(lab.scene.placement);
+  // Onto the robot.
+  const onto = lab.drag('box', 0, f0[0], f0[1]);
+  assert.match(onto, /./);
+  assert.deepEqual(lab.scene.placement, placed);
+});
+
+test('turning the robot turns it in both panes and keeps the dragged start', () => {
+  const lab = newLab();
+  lab.rebuild();
+  const a0 = frame(lab)[2];
+  assert.equal(lab.turnRobot(0.3), null);
+  assert.ok(Math.abs(frame(lab)[2] - (a0 + 0.3)) < 1e-5);
+  assert.deepEqual(frame(lab, 0), frame(lab, 1));
+  assert.ok(lab.scene.placement);
+});
+
+test('a failed rebuild leaves the lab as it was', () => {
+  const lab = newLab();
+  lab.rebuild();
+  for (let k = 0; k < 3; k++) lab.step();
+  const env = lab.panes[0].env;
+  lab.scene.edits = { muBelow: -1 };
+  assert.throws(() => lab.rebuild(), /mu/);
+  assert.equal(lab.panes[0].env, env);
+  assert.equal(lab.t, 3);
+});

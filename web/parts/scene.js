@@ -1,0 +1,132 @@
+// The scene: the task select and its note, the seed, the configuration (scenes with several),
+// "Undo dragging", and the scene in the URL (written after every change, read from a shared
+// link, with a message naming each parameter a link could not use).
+import { KEYBOARD, MAX_SEED, TASK_LABELS, checkEdits, configurationCount, defaultScene, taskOrder } from '../lab.js';
+import { fromHash, toHash } from '../url.js';
+
+export class SceneControls {
+  constructor(stage, policies, views, els) {
+    this.stage = stage;
+    this.policies = policies;
+    this.views = views;
+    this.el = els; // { task, note, seed, configLabel, configuration, clearDrag, copyLink, linkStatus }
+    for (const t of taskOrder(stage.facts)) if (stage.index.tasks[t]) els.task.add(new Option(TASK_LABELS[t] || t, t));
+    const guard = (source, fn) => stage.errors.guard(source, fn);
+    els.task.addEventListener('change', guard('task', () => this.setTask(els.task.value)));
+    els.note.addEventListener('click', () => els.note.classList.toggle('open'));
+    els.seed.addEventListener('change', guard('seed', () => this.setSeed(els.seed.value)));
+    els.configuration.addEventListener('change', guard('scene', () => {
+      stage.lab.scene.configuration = Number(els.configuration.value);
+      stage.rebuild();
+    }));
+    els.clearDrag.addEventListener('click', guard('scene', () => {
+      stage.lab.scene.placement = null;
+      stage.lab.scene.goal = null;
+      stage.rebuild();
+    }));
+    els.copyLink.addEventListener('click', guard('link', async () => {
+      this.writeUrl();
+      try {
+        await navigator.clipboard.writeText(location.href);
+        els.linkStatus.textContent = 'Link copied.';
+      } catch {
+        els.linkStatus.textContent = `Link: ${location.href}`;
+      }
+    }));
+    window.addEventListener('hashchange', guard('link', () => this.applyHash(location.hash)));
+    stage.on('rebuilt', () => {
+      this.writeUrl();
+      this.sync();
+    });
+    stage.on('start', () => this.writeUrl());
+  }
+
+  writeUrl() {
+    const lab = this.stage.lab;
+    history.replaceState(null, '', `#${toHash(lab.scene, lab.panes.map((p) => p.policyId))}`);
+  }
+
+  /** The inputs show the scene. */
+  sync() {
+    const { lab } = this.stage;
+    const cfg = lab.config();
+    const el = this.el;
+    const n = configurationCount(cfg);
+    el.configLabel.hidden = n <= 1 && !lab.scene.placement;
+    const sel = el.configuration;
+    if (sel.options.length !== n) {
+      sel.innerHTML = '';
+      for (let i = 0; i < n; i++) sel.add(new Option(String(i), String(i)));
+    }
+    sel.value = String(Math.min(lab.scene.configuration, n - 1));
+    sel.disabled = !!lab.scene.placement;
+    el.clearDrag.hidden = !(lab.scene.placement || lab.scene.goal);
+    el.seed.value = lab.scene.seed;
+  }
+
+  showNote() {
+    const spec = this.stage.index.tasks[this.stage.lab.scene.task];
+    this.el.note.textContent = spec.note || '';
+    this.el.note.classList.remove('open');
+  }
+
+  setSeed(text) {
+    const { stage } = this;
+    const v = Number(text);
+    if (!Number.isInteger(v) || v < 0 || v > MAX_SEED) {
+      stage.errors.show('seed', `The seed must be a whole number from 0 to ${MAX_SEED}.`);
+      this.el.seed.value = stage.lab.scene.seed;
+      return;
+    }
+    stage.lab.scene.seed = v;
+    stage.rebuild();
+  }
+
+  /** Switches the task: its default scene (keeping the seed), each pane's policy there (the one it
+   * played there before, else the task's default), and the note. */
+  async setTask(task, policies) {
+    const { lab, index } = this.stage;
+    await this.policies.load(task);
+    const spec = index.tasks[task];
+    const prev = lab.scene;
+    for (const v of this.views) v.choice[prev.task] = v.pane.policyId;
+    lab.scene = { ...defaultScene(task), seed: prev.seed };
+    this.views.forEach((v, i) => {
+      const wanted = policies ? policies[i] : undefined;
+      v.pane.policyId = wanted !== undefined && (wanted === KEYBOARD || this.stage.catalogue.get(wanted)?.task === task)
+        ? wanted
+        : v.policyFor(task, spec.default[i]);
+    });
+    this.el.task.value = task;
+    this.policies.refresh();
+    this.showNote();
+    this.stage.rebuild();
+  }
+
+  /** Applies a shared link; what it could not use is named in one message. */
+  async applyHash(hash) {
+    const { stage } = this;
+    const { scene, policies, problems } = fromHash(hash, stage.facts);
+    const task = scene.task || stage.lab.scene.task;
+    await this.setTask(task, policies.map((p, i) => p || stage.index.tasks[task].default[i]));
+    const missing = policies.filter((p) => p && p !== KEYBOARD && !stage.catalogue.get(p));
+    if (missing.length) problems.push(`policies ${missing.join(', ')}: not in this lab (trained or imported policies live only in the tab that made them); showing the defaults`);
+    const lab = stage.lab;
+    const before = structuredClone(lab.scene);
+    Object.assign(lab.scene, { ...scene, task, edits: { ...scene.edits } });
+    const editProblems = checkEdits(lab.scene.edits, lab.config().boxes.length, stage.facts);
+    if (editProblems.length) {
+      problems.push(...editProblems);
+      lab.scene.edits = {};
+    }
+    try {
+      stage.rebuild();
+    } catch (e) {
+      problems.push(`the scene in the link cannot be built (${e.message || e}); showing the task's own`);
+      lab.scene = before;
+      stage.rebuild();
+    }
+    if (problems.length) stage.errors.show('link', `Parts of the link were not used: ${problems.join('; ')}.`);
+    else stage.errors.clear('link');
+  }
+}
