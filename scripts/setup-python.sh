@@ -5,9 +5,10 @@
 #   * maturin, gymnasium, numpy, ray and pytest at the versions pinned below, installed only when
 #     missing or at another version;
 #   * the `pushwork` wheel (abi3, one wheel for CPython 3.9+) built with maturin into
-#     python/target/wheels and installed into the venv when it changed.
-# After it, $PUSHWORK_PY is the venv's python. PUSHWORK_PY_NO_RAY=1 skips ray (the grid tests
-# then skip).
+#     target/wheels (python/ is a member of the root Cargo workspace: one target/, one Cargo.lock)
+#     and installed into the venv when it changed.
+# After it, $PUSHWORK_PY is the venv's python. PUSHWORK_PY_NO_RAY=1 leaves ray out (the Ray grid
+# tests then skip when run alone, and fail under ./test.sh, which sets PUSHWORK_NO_SKIP=1).
 
 PUSHWORK_PY_PINS=(maturin==1.16.0 gymnasium==1.4.0 numpy==2.4.6 pytest==9.2.0)
 PUSHWORK_PY_RAY_PIN=ray==2.61.0
@@ -51,10 +52,10 @@ PY
     "$py" -m pip install --disable-pip-version-check -q $missing || return 1
   fi
   # Build the wheel (cargo is incremental; nothing to do takes a few seconds) and install it when it changed.
-  local wheels="$root/python/target/wheels"
+  local wheels="$root/target/wheels"
   mkdir -p "$wheels"
-  local log="$root/python/target/maturin-build.log"
-  if ! (cd "$root/python" && nice -n 10 "$venv/bin/maturin" build --release --out "$wheels" >"$log" 2>&1); then
+  local log="$root/target/maturin-build.log"
+  if ! (cd "$root/python" && nice -n 10 "$venv/bin/maturin" build --release --locked --out "$wheels" >"$log" 2>&1); then
     tail -n 40 "$log" >&2
     echo "setup_python: maturin build failed (log: $log)" >&2
     return 1
