@@ -1,5 +1,5 @@
 //! The `pushwork` command line end to end: train, eval, and `reproduce --quick`, which exercises
-//! every path of the grid (training, evaluation, tables, the four figures, the report).
+//! every path of the grid (training, evaluation, tables, the five figures, the report).
 #![cfg(not(target_arch = "wasm32"))]
 
 use std::process::Command;
@@ -120,5 +120,20 @@ fn reproduce_quick_writes_every_output() {
         "a finished cell was run again"
     );
     assert_eq!(std::fs::read(dir.join("summary.csv")).unwrap(), summary);
+    // Each run that trained cells is a session of the report: 25 cells, then the lost one.
+    let sessions = std::fs::read_to_string(dir.join("sessions.csv")).unwrap();
+    let trained: Vec<&str> = sessions.lines().skip(1).filter_map(|l| l.split(',').nth(1)).collect();
+    assert_eq!(trained, ["25", "1"], "{sessions}");
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(report.contains(" s for 25 runs (on ") && report.contains(" s for 1 run (on "), "{report}");
+    // A rerun that trains nothing adds no session and writes the same report; so does
+    // --report-only, from the two tables alone.
+    pushwork(&["reproduce", "--quick", "--quiet", "--out", dir.to_str().unwrap()]);
+    assert_eq!(std::fs::read_to_string(dir.join("sessions.csv")).unwrap(), sessions);
+    assert_eq!(std::fs::read_to_string(dir.join("report.md")).unwrap(), report);
+    std::fs::remove_file(dir.join("report.md")).unwrap();
+    std::fs::remove_dir_all(&runs).unwrap();
+    pushwork(&["reproduce", "--quick", "--report-only", "--out", dir.to_str().unwrap()]);
+    assert_eq!(std::fs::read_to_string(dir.join("report.md")).unwrap(), report);
     std::fs::remove_dir_all(&dir).unwrap();
 }

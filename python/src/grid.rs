@@ -62,9 +62,18 @@ fn grid_run_cell(py: Python<'_>, cell_json: &str, budget_json: &str, runs: &str)
 }
 
 /// Writes `summary.csv`, `curves.csv`, the figures and `report.md` into `out` from the finished
-/// cells in `out/runs` (every cell of the budget must be finished). Returns the report's path.
+/// cells in `out/runs` (every cell of the budget must be finished), after adding this session
+/// (`secs` of wall time, `trained` cells, on `machine`) to `sessions.csv` if it trained any.
+/// Returns the report's path.
 #[pyfunction]
-fn grid_finish(py: Python<'_>, budget_json: &str, out: &str, secs: f64) -> PyResult<String> {
+fn grid_finish(
+    py: Python<'_>,
+    budget_json: &str,
+    out: &str,
+    secs: f64,
+    trained: usize,
+    machine: &str,
+) -> PyResult<String> {
     let b = budget_from(budget_json)?;
     let out = Path::new(out).to_path_buf();
     let runs_dir = out.join("runs");
@@ -86,7 +95,9 @@ fn grid_finish(py: Python<'_>, budget_json: &str, out: &str, secs: f64) -> PyRes
             ),
         )));
     }
-    let path = py.detach(|| pushwork::grid::finish(&runs, &b, &out, secs)).map_err(to_py)?;
+    let session =
+        pushwork::grid::Session { seconds: secs, runs: trained, machine: machine.replace(['\n', '\r'], " ") };
+    let path = py.detach(|| pushwork::grid::finish(&runs, &b, &out, &session)).map_err(to_py)?;
     Ok(path.display().to_string())
 }
 

@@ -128,6 +128,7 @@ def run(
         (skipped if _pushwork.grid_finished(c, bj, runs) else todo).append((name, c))
     log(f"grid {budget}: {len(all_cells)} cells, {len(skipped)} already finished, {len(todo)} to run")
     failed, ran = [], []
+    machine = f"{os.cpu_count()} cores, cells one by one without Ray"
     if todo and ray_address is None:
         for name, c in todo:
             try:
@@ -146,6 +147,7 @@ def run(
                 ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
             else:
                 ray.init(address=ray_address, log_to_driver=False)
+        machine = f"a Ray cluster of {int(ray.cluster_resources().get('CPU', 0))} CPUs (--ray {ray_address})"
         task = ray.remote(num_cpus=1, max_retries=max_retries)(pushwork_cell)
         pending = {task.remote(c, bj, runs): name for name, c in todo}
         while pending:
@@ -164,7 +166,9 @@ def run(
     if failed:
         raise GridIncomplete(failed)
     secs = time.perf_counter() - started
-    report = _pushwork.grid_finish(bj, out, secs)
+    if hasattr(os, "getloadavg"):
+        machine += f", load average {os.getloadavg()[0]:.1f} at the end"
+    report = _pushwork.grid_finish(bj, out, secs, len(ran), machine)
     log(f"wrote {report} ({secs:.1f} s)")
     return GridResult(report=report, ran=ran, skipped=[n for n, _ in skipped], seconds=secs)
 

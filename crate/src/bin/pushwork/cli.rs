@@ -212,6 +212,14 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "results")]
         out: PathBuf,
+        /// A word on the machine for the report's wall time, after its cores and load average
+        /// (e.g. "shared with a CI run").
+        #[arg(long)]
+        note: Option<String>,
+        /// Train nothing: rewrite `report.md` from the folder's `summary.csv` and `sessions.csv`
+        /// (with the same --quick and --frontier-only as the grid that made them).
+        #[arg(long)]
+        report_only: bool,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -290,13 +298,18 @@ pub fn main() -> i32 {
             crate::bench::bench(&task, steps, soak_steps, seed, json, skip_ppo)
         }
         Command::Train { args, out, json, quiet } => train_command(&args, &out, json, quiet),
-        Command::Reproduce { quick, frontier_only, out, quiet } => {
+        Command::Reproduce { quick, frontier_only, out, note, report_only, quiet } => {
             let mut budget =
                 if quick { pushwork::grid::Budget::quick() } else { pushwork::grid::Budget::full() };
             if frontier_only {
                 budget = budget.frontier_only();
             }
-            pushwork::grid::reproduce(&budget, &out, quiet).map(|path| println!("wrote {}", path.display()))
+            let written = if report_only {
+                pushwork::grid::rewrite_report(&budget, &out)
+            } else {
+                pushwork::grid::reproduce(&budget, &out, quiet, note.as_deref())
+            };
+            written.map(|path| println!("wrote {}", path.display()))
         }
         Command::Eval {
             policy,
