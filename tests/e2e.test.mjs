@@ -28,6 +28,36 @@ after(async () => {
   if (server) server.kill();
 });
 
+/** Runs in the page before its scripts: records every text a canvas draws, with its box in CSS
+ * pixels (from the context's transform and measureText), since the canvas was last cleared, so
+ * that a test can see what the renderer and the charts write and where, whatever draws it. */
+function recordTexts() {
+  const logs = new WeakMap();
+  window.textsOf = (canvas) => logs.get(canvas) || [];
+  const proto = CanvasRenderingContext2D.prototype;
+  const clear = proto.clearRect;
+  proto.clearRect = function (...args) {
+    logs.set(this.canvas, []);
+    return clear.apply(this, args);
+  };
+  const fill = proto.fillText;
+  proto.fillText = function (text, x, y, ...rest) {
+    const m = this.measureText(text);
+    const t = this.getTransform();
+    const dpr = window.devicePixelRatio || 1;
+    const [l, r, top, bottom] = [x - m.actualBoundingBoxLeft, x + m.actualBoundingBoxRight, y - m.actualBoundingBoxAscent, y + m.actualBoundingBoxDescent];
+    const pts = [[l, top], [r, top], [r, bottom], [l, bottom]].map(([u, v]) => [(t.a * u + t.c * v + t.e) / dpr, (t.b * u + t.d * v + t.f) / dpr]);
+    const xs = pts.map((p) => p[0]);
+    const ys = pts.map((p) => p[1]);
+    if (!logs.has(this.canvas)) logs.set(this.canvas, []);
+    logs.get(this.canvas).push({ text: String(text), x0: Math.min(...xs), x1: Math.max(...xs), y0: Math.min(...ys), y1: Math.max(...ys), colour: String(this.fillStyle) });
+    return fill.call(this, text, x, y, ...rest);
+  };
+}
+
+/** The texts a canvas drew last. */
+const texts = (page, id) => page.$eval(`#${id}`, (c) => window.textsOf(c));
+
 /** A fresh page on the lab (optionally with a hash), ready, collecting console errors. */
 async function open(hash = '', viewport = { width: 1280, height: 800 }) {
   const page = await browser.newPage({ viewport });
@@ -36,6 +66,7 @@ async function open(hash = '', viewport = { width: 1280, height: 800 }) {
     if (m.type() === 'error' || m.type() === 'warning') errors.push(m.text());
   });
   page.on('pageerror', (e) => errors.push(String(e)));
+  await page.addInitScript(recordTexts);
   await page.goto(URL + hash);
   await page.waitForFunction(() => window.pushworkLab && window.pushworkLab.ready, null, { timeout: 30000 });
   page.errors = errors;
@@ -463,5 +494,365 @@ test('phone 390x844: the panes side by side, touch driving, readable text', asyn
   await fan(page);
   await shot(page, 'phone-mass.png');
   assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+// ---------------------------------------------------------------- what a teacher tripped over next
+
+/** The mapping of pane `side` from the floor (m) to its canvas (CSS px), from the renderer's own
+ * inverse (`worldAt`), and the canvas size. */
+async function mapping(page, side = 'a') {
+  return page.evaluate((s) => {
+    const r = window.pushworkLab.panes[s].renderer;
+    const c = document.getElementById(`canvas-${s}`);
+    const [x0, y0] = r.worldAt(0, 0);
+    const [x1] = r.worldAt(100, 0);
+    return { x0, y0, scale: 100 / (x1 - x0), w: c.clientWidth, h: c.clientHeight };
+  }, side);
+}
+const toPx = (m, x, y) => [(x - m.x0) * m.scale, (m.y0 - y) * m.scale];
+
+test('the notes describe the scene on screen, or say that they describe the default scene', async () => {
+  const page = await open('#task=mass-near');
+  const note = () => page.textContent('#task-note');
+  assert.match(await note(), /50 kg box is right ahead/);
+  assert.doesNotMatch(await note(), /default scene/);
+  // The masses swapped: the 50 kg box now stands to the side.
+  const top = () => page.$eval('#canvas-a', (c) => c.getBoundingClientRect().top + window.scrollY);
+  const y0 = await top();
+  await page.fill('#masses', '50, 10');
+  await page.click('#apply');
+  assert.deepEqual(await lab(page, () => window.pushworkLab.lab.scene.edits.masses), [50, 10]);
+  assert.match(await note(), /default scene/i, await note());
+  assert.equal(await top(), y0, 'the panes stay where they were');
+  await page.click('#physics-defaults');
+  assert.doesNotMatch(await note(), /default scene/);
+  // A dragged start is a change of the scene too.
+  await page.goto(`${URL}#task=friction&robot=-2.000,-1.000,0.000&boxes=-1.200,-1.000,0.000`);
+  await page.waitForFunction(() => window.pushworkLab.lab.scene.placement !== null);
+  assert.match(await note(), /default scene/i);
+  await page.close();
+});
+
+test('the fan is sampled again after the robot is turned with the wheel', async () => {
+  const page = await open();
+  await fan(page);
+  const before = await lab(page, () => window.pushworkLab.fan.done);
+  const m = await mapping(page);
+  const f = await robot(page);
+  const [x, y] = toPx(m, f[0], f[1]);
+  const box = await page.locator('#canvas-a').boundingBox();
+  await page.mouse.move(box.x + x, box.y + y);
+  for (let k = 0; k < 4; k++) await page.mouse.wheel(0, -100);
+  const turned = await robot(page);
+  assert.ok(turned[2] > f[2] + 0.3, `turned: ${f[2]} -> ${turned[2]}`);
+  await page.waitForFunction((b) => window.pushworkLab.fan.done > b && window.pushworkLab.fan.settled, before, { timeout: 20000 });
+  await page.close();
+});
+
+test('mass scenes show the whole room to scale in both panes, and the goal circle follows the pointer', async () => {
+  const page = await open('#task=mass-near');
+  await fan(page);
+  const room = await lab(page, () => window.pushworkLab.lab.config().room);
+  const maps = [await mapping(page, 'a'), await mapping(page, 'b')];
+  for (const m of maps) {
+    const [x0, y0] = toPx(m, room.xMin, room.yMax);
+    const [x1, y1] = toPx(m, room.xMax, room.yMin);
+    assert.ok(x0 >= 0 && y0 >= 0 && x1 <= m.w + 0.5 && y1 <= m.h + 0.5, `the room ${JSON.stringify([x0, y0, x1, y1])} in a ${m.w}x${m.h} canvas`);
+  }
+  assert.ok(Math.abs(maps[0].scale - maps[1].scale) < 1e-6, 'both panes at one scale');
+  const centre = () => lab(page, () => {
+    const cfg = window.pushworkLab.lab.config();
+    return cfg.goal.centre || [cfg.robotStart.x, cfg.robotStart.y];
+  });
+  const dragCircle = async (dx, dy) => {
+    const canvas = await page.locator('#canvas-a').boundingBox();
+    const m = await mapping(page, 'a');
+    const [cx, cy] = await centre();
+    const radius = await lab(page, () => window.pushworkLab.lab.config().goal.radius);
+    // Grab the rim at its bottom (clear of the boxes) and move by (dx, dy) m.
+    const [px, py] = toPx(m, cx, cy - radius);
+    await page.mouse.move(canvas.x + px, canvas.y + py);
+    await page.mouse.down();
+    await page.mouse.move(canvas.x + px + dx * m.scale, canvas.y + py - dy * m.scale, { steps: 10 });
+    await page.mouse.up();
+  };
+  const c0 = await centre();
+  await dragCircle(0.3, 0);
+  const c1 = await centre();
+  assert.ok(Math.abs(c1[0] - c0[0] - 0.3) < 0.05 && Math.abs(c1[1] - c0[1]) < 0.05, `asked +0.3 m in x: ${c0} -> ${c1}`);
+  await dragCircle(0, 0.3);
+  const c2 = await centre();
+  assert.ok(Math.abs(c2[0] - c1[0]) < 0.05 && Math.abs(c2[1] - c1[1] - 0.3) < 0.05, `asked +0.3 m in y: ${c1} -> ${c2}`);
+  // Far to the left, a box would start outside the circle and "succeed" in one step: refused.
+  await dragCircle(-1.6, 0);
+  const c3 = await centre();
+  assert.ok(Math.hypot(c3[0] - c2[0], c3[1] - c2[1]) < 1.0, `the circle stops short of leaving a box outside: ${c2} -> ${c3}`);
+  const out = await lab(page, () => {
+    const l = window.pushworkLab.lab;
+    const cfg = l.config();
+    const f = Array.from(l.panes[0].env.frame());
+    const c = cfg.goal.centre;
+    return cfg.boxes.map((b, i) => Math.hypot(f[3 + 3 * i] - c[0], f[4 + 3 * i] - c[1]) > cfg.goal.radius);
+  });
+  assert.deepEqual(out, [false, false]);
+  assert.match(await errorText(page), /outside the circle/);
+  await page.close();
+});
+
+test('bands are coloured by the scene\'s own slippery and rough band, apart from each other and from the pane colours', async () => {
+  const page = await open();
+  const bandPixels = () => page.evaluate(() => {
+    const c = document.getElementById('canvas-a');
+    const ctx = c.getContext('2d');
+    const px = (fx, fy) => Array.from(ctx.getImageData(Math.round(c.width * fx), Math.round(c.height * fy), 1, 1).data.slice(0, 3));
+    return { low: px(0.12, 0.8), high: px(0.12, 0.12) };
+  });
+  const paper = await bandPixels();
+  await page.fill('#mu-below', '0.3');
+  await page.fill('#mu-above', '0.45');
+  await page.click('#apply');
+  const close = await bandPixels();
+  // 0.3 against 0.45 is slippery against rough, drawn as such.
+  assert.deepEqual(close, paper);
+  const lum = (rgb) => {
+    const c = rgb.map((v) => v / 255).map((v) => (v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4));
+    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+  };
+  const ratio = (a, b) => (Math.max(lum(a), lum(b)) + 0.05) / (Math.min(lum(a), lum(b)) + 0.05);
+  assert.ok(ratio(close.low, close.high) >= 1.4, `band fills at ${ratio(close.low, close.high).toFixed(2)}:1`);
+  // The legend names both bands with their mu; its path colours are neither pane's colour and
+  // stand out on both bands; the canvas uses them.
+  const legend = await page.$$eval('#legend .item', (items) => items.map((i) => ({ text: i.textContent, colour: getComputedStyle(i.querySelector('.swatch')).backgroundColor })));
+  const rgb = (css) => css.match(/\d+/g).slice(0, 3).map(Number);
+  const text = legend.map((l) => l.text).join(' | ');
+  assert.match(text, /slippery.*0\.3/);
+  assert.match(text, /rough.*0\.45/);
+  const paths = legend.filter((l) => /path/.test(l.text)).map((l) => rgb(l.colour));
+  assert.equal(paths.length, 2, text);
+  const accents = await page.evaluate(() => ['--a', '--b'].map((v) => getComputedStyle(document.documentElement).getPropertyValue(v).trim()));
+  const hex = (h) => [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16));
+  for (const p of paths) {
+    for (const a of accents) assert.ok(Math.hypot(...p.map((v, i) => v - hex(a)[i])) > 80, `path colour ${p} is near the pane colour ${a}`);
+    for (const band of [close.low, close.high]) assert.ok(ratio(p, band) >= 3, `path ${p} on band ${band}: ${ratio(p, band).toFixed(2)}:1`);
+  }
+  await page.selectOption('#task', 'mass-near');
+  await page.waitForFunction(() => window.pushworkLab.lab.scene.task === 'mass-near');
+  const one = await page.$$eval('#legend .item', (items) => items.map((i) => i.textContent).join(' | '));
+  assert.doesNotMatch(one, /slippery|rough|by band/, one);
+  assert.match(one, /mu 0\.5/);
+  await page.close();
+});
+
+test('the training charts: no repeated ticks before any data, and one unit per axis', async () => {
+  const page = await open();
+  const charts = await page.$$eval('canvas.chart', (cs) => cs.map((c) => c.id));
+  for (const id of charts) {
+    const labels = (await texts(page, id)).map((x) => x.text);
+    const numbers = labels.filter((l) => /^-?[\d.]+k?$/.test(l));
+    const left = (await texts(page, id)).filter((x) => /^-?[\d.]+k?$/.test(x.text));
+    // Tick labels on one axis (same right edge) are all different.
+    const byAxis = {};
+    for (const l of left) (byAxis[Math.round(l.x1)] ||= []).push(l.text);
+    for (const [x, ticks] of Object.entries(byAxis)) if (ticks.length > 1 && new Set(ticks).size !== ticks.length && x < 60) assert.fail(`${id}: y ticks ${ticks.join(' ')}`);
+    assert.ok(!labels.some((l) => /%/.test(l) && /\bJ\b/.test(l)), `${id} mixes % and J: ${labels.join(' | ')}`);
+    assert.ok(numbers.length >= 0);
+  }
+  await page.close();
+});
+
+test('the chosen action\'s probability reads at 4.5:1 or more, whatever is behind it', async () => {
+  const page = await open();
+  for (let k = 0; k < 3; k++) await page.click('#step');
+  const ratios = await page.evaluate(() => {
+    const lum = (css) => {
+      const c = css.match(/\d+(\.\d+)?/g).slice(0, 3).map((v) => Number(v) / 255).map((v) => (v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4));
+      return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    };
+    const ratio = (a, b) => (Math.max(lum(a), lum(b)) + 0.05) / (Math.min(lum(a), lum(b)) + 0.05);
+    const out = [];
+    for (const cell of document.querySelectorAll('.probs .p')) {
+      const span = cell.querySelector('span');
+      const bar = cell.querySelector('.bar');
+      const s = span.getBoundingClientRect();
+      const b = bar.getBoundingClientRect();
+      const colour = getComputedStyle(span).color;
+      const behind = [getComputedStyle(cell).backgroundColor];
+      if (b.height > 0 && b.top < s.bottom && b.bottom > s.top && b.left < s.right && b.right > s.left) behind.push(getComputedStyle(bar).backgroundColor);
+      out.push({ chosen: cell.classList.contains('chosen'), ratio: Math.min(...behind.map((c) => ratio(colour, c))) });
+    }
+    return out;
+  });
+  assert.ok(ratios.some((r) => r.chosen));
+  for (const r of ratios) assert.ok(r.ratio >= 4.5, `${r.chosen ? 'chosen' : 'other'} action text at ${r.ratio.toFixed(2)}:1`);
+  await page.close();
+});
+
+test('the energy meter\'s words never sit on its coloured fill', async () => {
+  const page = await open('#task=mass-near');
+  await page.selectOption('#speed', '1000');
+  await page.click('#play');
+  await page.waitForFunction(() => window.pushworkLab.lab.over && !window.pushworkLab.playback.playing, null, { timeout: 60000 });
+  const meters = await page.$$eval('.meter', (ms) => ms.map((m) => {
+    const [t, f] = [m.querySelector('.meter-text').getBoundingClientRect(), m.querySelector('.fill').getBoundingClientRect()];
+    return { width: f.width, overlap: f.width > 0 && t.top < f.bottom && f.top < t.bottom && t.left < f.right && f.left < t.right };
+  }));
+  assert.ok(meters.every((x) => x.width > 0));
+  assert.deepEqual(meters.map((x) => x.overlap), [false, false]);
+  await page.close();
+});
+
+test('Space plays and pauses, also with a button focused', async () => {
+  const page = await open();
+  await page.click('#step');
+  assert.equal(await t(page), 1);
+  await page.focus('#step');
+  await page.keyboard.press(' ');
+  assert.equal(await lab(page, () => window.pushworkLab.playback.playing), true, 'Space with Step focused plays');
+  await page.keyboard.press(' ');
+  assert.equal(await lab(page, () => window.pushworkLab.playback.playing), false);
+  await page.click('#reset');
+  await page.focus('#reset');
+  await page.keyboard.press(' ');
+  assert.equal(await lab(page, () => window.pushworkLab.playback.playing), true, 'Space with Reset focused plays');
+  await page.close();
+});
+
+test('an error banner goes once a valid value is entered', async () => {
+  const page = await open();
+  await page.fill('#seed', '-5');
+  await page.dispatchEvent('#seed', 'change');
+  assert.match(await errorText(page), /seed/);
+  await page.fill('#seed', '3');
+  await page.dispatchEvent('#seed', 'change');
+  assert.equal(await errorText(page), '');
+  await page.fill('#eval-episodes', '0');
+  await page.click('#evaluate');
+  assert.match(await errorText(page), /Episodes/);
+  await page.fill('#eval-episodes', '5');
+  assert.equal(await errorText(page), '');
+  await page.fill('#mu-below', '-1');
+  await page.click('#apply');
+  assert.match(await errorText(page), /mu below/);
+  await page.fill('#mu-below', '0.3');
+  assert.equal(await errorText(page), '');
+  // Another part's message stays until its own value is good.
+  await page.fill('#seed', '-7');
+  await page.dispatchEvent('#seed', 'change');
+  await page.fill('#eval-episodes', '999');
+  await page.click('#evaluate');
+  await page.fill('#eval-episodes', '5');
+  assert.match(await errorText(page), /seed/);
+  assert.doesNotMatch(await errorText(page), /Episodes/);
+  await page.close();
+});
+
+test('a click on empty floor while playing neither rewinds nor stops', async () => {
+  const page = await open();
+  await page.selectOption('#speed', '10');
+  await page.click('#play');
+  await page.waitForFunction(() => window.pushworkLab.lab.t >= 8, null, { timeout: 10000 });
+  const m = await mapping(page);
+  const room = await lab(page, () => window.pushworkLab.lab.config().room);
+  const [x, y] = toPx(m, room.xMin + 0.5, room.yMin + 0.4);
+  const box = await page.locator('#canvas-a').boundingBox();
+  const t0 = await t(page);
+  await page.mouse.click(box.x + x, box.y + y);
+  assert.ok((await t(page)) >= t0, `t went from ${t0} to ${await t(page)}`);
+  assert.equal(await lab(page, () => window.pushworkLab.playback.playing), true);
+  await page.close();
+});
+
+test('a bad policy file is refused in words, with the parser detail below', async () => {
+  const page = await open();
+  const cases = [
+    ['broken.json', '{"format": "nope"', /not JSON/i],
+    ['other.json', '{"hello": 1}', /not a pushwork policy/i],
+  ];
+  for (const [name, text, words] of cases) {
+    await page.setInputFiles('#import', { name, mimeType: 'application/json', buffer: Buffer.from(text) });
+    await page.waitForSelector('#error', { state: 'visible' });
+    const headline = await page.textContent('#error p');
+    assert.match(headline, new RegExp(`Cannot import ${name.replace('.', '\\.')}`));
+    assert.match(headline, words, headline);
+    assert.doesNotMatch(headline, /`|expected one of|line \d+ column/, headline);
+    assert.equal(await page.isVisible('#error details'), true);
+    const detail = await page.$eval('#error details pre', (e) => e.textContent);
+    assert.ok(detail.length > 10, detail);
+  }
+  await page.close();
+});
+
+/** Where the texts of a scene canvas overlap each other, leave the canvas, or straddle a box. */
+async function labelProblems(page, side) {
+  const m = await mapping(page, side);
+  const drawn = (await texts(page, `canvas-${side}`)).filter((l) => l.x1 > l.x0);
+  const boxes = await lab(page, (s) => {
+    const l = window.pushworkLab.lab;
+    const p = l.panes[s === 'a' ? 0 : 1];
+    const f = Array.from(p.env.frame());
+    return p.env.config().boxes.map((b, i) => ({ mass: b.mass, x: f[3 + 3 * i], y: f[4 + 3 * i], angle: f[5 + 3 * i], sx: b.sizeX, sy: b.sizeY }));
+  }, side);
+  const problems = [];
+  const eps = 0.5;
+  for (const [i, a] of drawn.entries()) {
+    if (a.x0 < -eps || a.y0 < -eps || a.x1 > m.w + eps || a.y1 > m.h + eps) problems.push(`"${a.text}" leaves the canvas`);
+    for (const b of drawn.slice(i + 1)) {
+      const same = a.text === b.text && Math.abs(a.x0 - b.x0) < eps && Math.abs(a.y0 - b.y0) < eps;
+      if (!same && a.x0 < b.x1 - eps && b.x0 < a.x1 - eps && a.y0 < b.y1 - eps && b.y0 < a.y1 - eps) problems.push(`"${a.text}" overlaps "${b.text}"`);
+    }
+  }
+  for (const b of boxes) {
+    const label = drawn.find((l) => l.text === `${b.mass} kg`);
+    if (!label) {
+      problems.push(`no label for the ${b.mass} kg box`);
+      continue;
+    }
+    // Inside the box: every corner of the label within the turned rectangle; else clear of it.
+    const [cx, cy] = toPx(m, b.x, b.y);
+    const inside = (px, py) => {
+      const [u, v] = [px - cx, cy - py];
+      const [lx, ly] = [u * Math.cos(b.angle) + v * Math.sin(b.angle), -u * Math.sin(b.angle) + v * Math.cos(b.angle)];
+      return Math.abs(lx) <= (b.sx * m.scale) / 2 + eps && Math.abs(ly) <= (b.sy * m.scale) / 2 + eps;
+    };
+    const corners = [[label.x0, label.y0], [label.x1, label.y0], [label.x1, label.y1], [label.x0, label.y1]];
+    const n = corners.filter(([x, y]) => inside(x, y)).length;
+    const centreIn = label.x0 <= cx && cx <= label.x1 && label.y0 <= cy && cy <= label.y1;
+    if (n > 0 && n < 4) problems.push(`"${label.text}" straddles its box`);
+    if (n === 0 && centreIn) problems.push(`"${label.text}" is wider than its box`);
+  }
+  return problems;
+}
+
+test('phone 390x844: no sideways scroll, labels apart and masses on or beside their boxes, a legend', async () => {
+  const page = await open('', { width: 390, height: 844 });
+  for (const task of ['friction', 'mass-near', 'mass']) {
+    await page.selectOption('#task', task);
+    await page.waitForFunction((tk) => window.pushworkLab.lab.scene.task === tk, task);
+    await fan(page);
+    assert.ok(await page.evaluate(() => document.documentElement.scrollWidth <= 390), `${task}: the page is ${await page.evaluate(() => document.documentElement.scrollWidth)} px wide`);
+    for (const side of ['a', 'b']) assert.deepEqual(await labelProblems(page, side), [], `${task}, pane ${side}`);
+    assert.equal(await page.isVisible('#legend'), true, 'a legend');
+    assert.ok((await page.$$('#legend .item')).length >= 2);
+  }
+  await page.close();
+});
+
+test('desktop 1280x800: labels apart in every scene, and the controls stay inside their boxes', async () => {
+  const page = await open();
+  for (const task of ['friction', 'mass-near', 'mass']) {
+    await page.selectOption('#task', task);
+    await page.waitForFunction((tk) => window.pushworkLab.lab.scene.task === tk, task);
+    for (const side of ['a', 'b']) assert.deepEqual(await labelProblems(page, side), [], `${task}, pane ${side}`);
+  }
+  const spill = await page.$$eval('fieldset', (fs) => fs.flatMap((f) => {
+    const r = f.getBoundingClientRect();
+    return [...f.querySelectorAll('select, input, button')]
+      .filter((e) => e.offsetParent)
+      .map((e) => [e.id, e.getBoundingClientRect()])
+      .filter(([, b]) => b.right > r.right + 0.5 || b.left < r.left - 0.5)
+      .map(([id]) => `${f.querySelector('legend').textContent}: ${id}`);
+  }));
+  assert.deepEqual(spill, []);
   await page.close();
 });

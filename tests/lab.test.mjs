@@ -9,7 +9,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import {
   Catalogue, KEYBOARD, Lab, TASK_LABELS, checkEdits, configurationCount, defaultScene, editOptions, engineFacts,
-  sceneConfig, taskOrder,
+  sceneConfig, startProblem, taskOrder,
 } from '../web/lab.js';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
@@ -83,8 +83,10 @@ test('checkEdits refuses exactly what the engine refuses (mu, masses, drives)', 
   assert.match(checkEdits({ masses: [0.05, 10] }, 2, facts).join(), /mass.*0\.1 to 1000/);
 });
 
-test('the scene config: a dragged start is exact, a moved goal is the goal', () => {
+test('the scene config: an undragged start is jittered by the engine start noise, a dragged one is exact', () => {
   const base = {};
+  const cfg = sceneConfig(wasm, defaultScene('friction'), base, facts.startNoise);
+  assert.equal(cfg.startNoise, facts.startNoise);
   const placement = { robot: { x: -2, y: -1, angle: 0.5 }, boxes: [{ x: -1, y: -1, angle: 0 }] };
   const dragged = sceneConfig(wasm, { ...defaultScene('friction'), placement }, base, facts.startNoise);
   assert.equal(dragged.startNoise, 0);
@@ -94,6 +96,27 @@ test('the scene config: a dragged start is exact, a moved goal is the goal', () 
   assert.deepEqual(moved.goal.centre, [0.3, -0.2]);
   assert.equal(configurationCount(sceneConfig(wasm, defaultScene('mass'), base)), facts.configurations.mass);
   assert.equal(configurationCount(sceneConfig(wasm, defaultScene('mass-near'), base)), facts.configurations['mass-near']);
+});
+
+test('the seed picks the live start: different seeds, different starts; the same seed, the same start', () => {
+  for (const task of ['friction', 'mass-near', 'mass']) {
+    const lab = newLab();
+    lab.scene = defaultScene(task);
+    lab.panes.forEach((p) => {
+      p.policyId = KEYBOARD;
+    });
+    const starts = [];
+    for (const seed of [0, 1, 2, 3, 123456]) {
+      lab.scene.seed = seed;
+      lab.rebuild();
+      starts.push(frame(lab).map((x) => x.toFixed(5)).join());
+      assert.deepEqual(frame(lab, 0), frame(lab, 1), 'both panes start alike');
+    }
+    assert.equal(new Set(starts).size, starts.length, `${task}: ${starts.join(' | ')}`);
+    lab.scene.seed = 2;
+    lab.rebuild();
+    assert.equal(frame(lab).map((x) => x.toFixed(5)).join(), starts[2]);
+  }
 });
 
 test('the catalogue: shipped policies by task, fresh ids that never overwrite, a foreign task refused', () => {
@@ -157,7 +180,7 @@ test('a keyboard pane takes the key action, and stops without one', () => {
   assert.ok(frame(lab)[0] > r0[0], 'forward moved the robot');
 });
 
-test('dragging: a body moves in both panes; an overlap is refused and changes nothing', () => {
+test('dragging: a body moves in both panes; an overlap or a box already at the goal is refused and changes nothing', () => {
   const lab = newLab();
   lab.rebuild();
   const f0 = frame(lab);
@@ -169,6 +192,32 @@ test('dragging: a body moves in both panes; an overlap is refused and changes no
   const onto = lab.drag('box', 0, f0[0], f0[1]);
   assert.match(onto, /./);
   assert.deepEqual(lab.scene.placement, placed);
+  // Into the goal region: it would succeed at once.
+  const cfg = lab.config();
+  const g = cfg.goal.region;
+  const into = lab.drag('box', 0, (g.xMin + g.xMax) / 2, (g.yMin + g.yMax) / 2);
+  assert.match(into, /goal/);
+  assert.deepEqual(lab.scene.placement, placed);
+  // The goal moved over the box is refused too.
+  const box = frame(lab).slice(3, 5);
+  assert.match(lab.drag('goal', 0, box[0], box[1]), /goal/);
+  assert.equal(lab.scene.goal, null);
+});
+
+test('the goal circle follows a drag, and never leaves a box outside it', () => {
+  const lab = newLab(['mass-near-budget-60', 'mass-near-none']);
+  lab.scene = defaultScene('mass-near');
+  lab.rebuild();
+  const c0 = lab.config().goal.centre || [lab.config().robotStart.x, lab.config().robotStart.y];
+  assert.equal(lab.drag('goal', 0, c0[0] + 0.3, c0[1]), null);
+  assert.deepEqual(lab.config().goal.centre, [c0[0] + 0.3, c0[1]]);
+  assert.equal(lab.drag('goal', 0, c0[0] + 0.3, c0[1] + 0.3), null);
+  assert.deepEqual(lab.config().goal.centre, [c0[0] + 0.3, c0[1] + 0.3]);
+  // 1.3 m to the left: the box 0.9 m to the right of the start would be outside the circle.
+  const why = lab.drag('goal', 0, c0[0] - 1.3, c0[1]);
+  assert.match(why, /outside the circle/);
+  assert.deepEqual(lab.config().goal.centre, [c0[0] + 0.3, c0[1] + 0.3]);
+  assert.equal(startProblem(lab.config(), frame(lab)), null);
 });
 
 test('turning the robot turns it in both panes and keeps the dragged start', () => {

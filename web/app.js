@@ -18,7 +18,7 @@ import { Errors } from './parts/errors.js';
 import { EvaluationPanel, Evaluator } from './parts/evaluation.js';
 import { Fan } from './parts/fan.js';
 import { setupKeys } from './parts/keys.js';
-import { PaneView, makePaneMarkup, meterScale } from './parts/panes.js';
+import { Legend, PaneView, makePaneMarkup, meterScale } from './parts/panes.js';
 import { PhysicsPanel } from './parts/physics.js';
 import { Playback } from './parts/playback.js';
 import { EpisodePlots } from './parts/plots.js';
@@ -70,7 +70,8 @@ async function main() {
   const policies = new Policies(stage, views, { exportButton: $('export'), importInput: $('import'), status: $('train-status') });
   const training = new TrainingPanel(stage, policies, {
     cost: $('train-cost'), budget: $('train-budget'), budgetValue: $('train-budget-value'), steps: $('train-steps'),
-    start: $('train-start'), stop: $('train-stop'), progress: $('train-progress'), status: $('train-status'), chart: $('chart-train'),
+    start: $('train-start'), stop: $('train-stop'), progress: $('train-progress'), status: $('train-status'),
+    chart: $('chart-train'), energyChart: $('chart-train-energy'),
   });
   const physics = new PhysicsPanel(stage, {
     muBelow: $('mu-below'), muAbove: $('mu-above'), muBelowLabel: $('mu-below-label'), muAboveLabel: $('mu-above-label'),
@@ -80,9 +81,11 @@ async function main() {
     task: $('task'), note: $('task-note'), seed: $('seed'), configLabel: $('config-label'), configuration: $('configuration'),
     clearDrag: $('clear-drag'), copyLink: $('copy-link'), linkStatus: $('link-status'),
   });
+  const legend = new Legend($('legend'));
   stage.on('render', () => {
     const scale = meterScale(lab);
     for (const v of views) v.render(scale);
+    legend.render(views[0]);
     plots.render();
   });
   window.addEventListener('resize', () => {

@@ -103,7 +103,8 @@ function axes(ctx, opts, m, w, h) {
 /**
  * A line chart. `series`: [{ label, color, dash, marker, points: [[x, y], ...] }] (NaN y: a gap;
  * a point with no neighbour is drawn as its marker). `opts`: { xLabel, yLabel, xMin, xMax, yMin,
- * yMax, refs: [{ y, label, color }] }. Returns a one-sentence text alternative.
+ * yMax, refs: [{ y, label, color }], empty: the text shown while there are no points }. Returns a
+ * one-sentence text alternative.
  */
 export function lineChart(canvas, series, opts = {}) {
   const { ctx, w, h } = fitCanvas(canvas);
@@ -114,7 +115,8 @@ export function lineChart(canvas, series, opts = {}) {
   const xMin = opts.xMin ?? Math.min(0, ...xs);
   const xMax = Math.max(opts.xMax ?? -Infinity, ...xs, xMin + 1);
   const yMin = opts.yMin ?? Math.min(0, ...ys);
-  const yMax = Math.max(opts.yMax ?? -Infinity, ...ys.map((v) => v * 1.05), yMin + 1e-9 + (opts.yMin === undefined ? 1 : 0));
+  // At least one unit of span, so that a chart with no data yet has distinct ticks.
+  const yMax = Math.max(opts.yMax ?? -Infinity, ...ys.map((v) => v * 1.05), yMin + 1);
   // Legend on top, outside the plot.
   ctx.textBaseline = 'alphabetic';
   const legendBottom = legend(ctx, series.concat(refs.map((r) => ({ label: r.label, color: r.color, dash: [2, 3] }))), 8, 14, w - 8);
@@ -147,6 +149,11 @@ export function lineChart(canvas, series, opts = {}) {
     ctx.lineTo(w - m.r, Y(r.y));
     ctx.stroke();
     ctx.setLineDash([]);
+  }
+  if (!all.length && opts.empty) {
+    ctx.fillStyle = MUTED;
+    ctx.textAlign = 'center';
+    ctx.fillText(opts.empty, m.l + (w - m.l - m.r) / 2, m.t + (h - m.t - m.b) / 2);
   }
   // Series.
   for (const s of series) {

@@ -78,8 +78,10 @@ export function checkEdits(edits, boxes, facts) {
   return problems;
 }
 
-/** The task config a scene describes: the named task's, with the dragged start and the moved goal. */
-export function sceneConfig(wasm, scene, baseConfigs) {
+/** The task config a scene describes: the named task's, with the dragged start and the moved goal.
+ * An undragged start is jittered by `startNoise` (m and rad), so that the seed picks the start; a
+ * dragged one is exact. */
+export function sceneConfig(wasm, scene, baseConfigs, startNoise = 0) {
   if (!baseConfigs[scene.task]) {
     const env = new wasm.Env(scene.task);
     baseConfigs[scene.task] = env.config();
@@ -94,12 +96,32 @@ export function sceneConfig(wasm, scene, baseConfigs) {
     });
     cfg.layout = { kind: 'fixed' };
     cfg.startNoise = 0;
+  } else {
+    cfg.startNoise = startNoise;
   }
   if (scene.goal) {
     if (cfg.goal.kind === 'region') cfg.goal.region = { ...scene.goal };
     else cfg.goal.centre = [scene.goal.x, scene.goal.y];
   }
   return cfg;
+}
+
+/** Why a start cannot be played (a box already at the goal: it would "succeed" in one step), or
+ * null. `frame` is an env's `frame()`: the robot's and then each box's [x, y, angle]. */
+export function startProblem(cfg, frame) {
+  const box = (i) => [frame[3 + 3 * i], frame[4 + 3 * i]];
+  if (cfg.goal.kind === 'region') {
+    const r = cfg.goal.region;
+    const [x, y] = box(0);
+    if (x >= r.xMin && x <= r.xMax && y >= r.yMin && y <= r.yMax) return 'the box would start inside the goal';
+    return null;
+  }
+  const c = cfg.goal.centre || [cfg.robotStart.x, cfg.robotStart.y];
+  for (let i = 0; i < cfg.boxes.length; i++) {
+    const [x, y] = box(i);
+    if (Math.hypot(x - c[0], y - c[1]) > cfg.goal.radius) return `the ${cfg.boxes[i].mass} kg box would start outside the circle`;
+  }
+  return null;
 }
 
 export function configurationCount(cfg) {
@@ -192,7 +214,7 @@ export class Lab {
   }
 
   config() {
-    return sceneConfig(this.wasm, this.scene, this.baseConfigs);
+    return sceneConfig(this.wasm, this.scene, this.baseConfigs, this.facts.startNoise);
   }
 
   entryOf(pane) {
@@ -214,7 +236,8 @@ export class Lab {
 
   /**
    * Rebuilds both panes from the scene and starts the episode. Builds everything first and
-   * replaces nothing on failure, so a bad edit leaves the lab as it was.
+   * replaces nothing on failure (an engine error, or a start with a box already at the goal), so
+   * a bad edit leaves the lab as it was.
    */
   rebuild() {
     const cfg = this.config();
@@ -225,6 +248,8 @@ export class Lab {
         envs.push(env);
         this.resetEnv(env, cfg);
       }
+      const problem = startProblem(cfg, Array.from(envs[0].frame()));
+      if (problem) throw new Error(`${problem}, and the episode would end at once`);
     } catch (e) {
       for (const env of envs) env.free();
       throw e;
@@ -351,7 +376,7 @@ export class Lab {
   }
 
   /** Moves a body (robot, box i) or the goal to (x, y) at step 0. Returns null, or why not (the
-   * lab unchanged): it would overlap something or leave the room. */
+   * lab unchanged): it would overlap something, leave the room, or start a box at the goal. */
   drag(kind, index, x, y) {
     if (kind === 'goal') {
       const cfg = this.config();

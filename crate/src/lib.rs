@@ -6,6 +6,7 @@
 //! `tests/layers.rs`, fails on an import that breaks the order or closes a circle):
 //! * [`error`]: the one error type;
 //! * [`math`]: the vector type, the seeded generator, range checks;
+//! * [`palette`]: the scene's colours, shared by every renderer;
 //! * [`sim`]: the friction field, the robot's drive and the rapier world (the only code that
 //!   touches rapier);
 //! * [`task`]: the two tasks as validated data, their layouts, and the physical cost;
@@ -36,6 +37,7 @@ pub mod eval;
 pub mod grid;
 pub mod io;
 pub mod math;
+pub mod palette;
 pub mod rl;
 pub mod sim;
 pub mod task;

@@ -12,8 +12,8 @@ type Module = Vec<String>;
 type Graph = BTreeMap<Module, BTreeSet<Module>>;
 
 /// The library's layers, lowest first (`lib.rs` declares them and is exempt).
-const LAYERS: [&str; 11] =
-    ["error", "math", "sim", "task", "env", "rl", "io", "eval", "train", "grid", "web"];
+const LAYERS: [&str; 12] =
+    ["error", "math", "palette", "sim", "task", "env", "rl", "io", "eval", "train", "grid", "web"];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).unwrap() {

@@ -1,41 +1,15 @@
-//! A small software renderer of an env's scene into an RGB buffer, in the lab's colours (the
-//! browser's `Renderer` in `crate/src/web/render.rs` draws on a canvas, which native code has
-//! not): the bands coloured by their mu, the walls, obstacles, the goal (dashed), the robot's and
-//! boxes' paths (each box segment coloured by the band under it), the boxes (the heaviest darker)
-//! and the robot with its heading. No text.
+//! A small software renderer of an env's scene into an RGB buffer, in the lab's colours
+//! (`pushwork::palette`, shared with the browser's `Renderer` in `crate/src/web/render.rs`, which
+//! draws on a canvas, which native code has not): the floor's slippery and rough band, the walls,
+//! obstacles, the goal (dashed), the robot's and boxes' paths (each box segment coloured by the
+//! band under it), the boxes (the heaviest darker) and the robot with its heading. No text.
 
+use pushwork::palette::{
+    Band, Rgb, BOX, GOAL, HEADING, HEAVY_BOX, INK as OUTLINE, OBSTACLE, ROBOT, ROBOT_PATH, ROBOT_RIM, WALL,
+};
 use pushwork::task::{Goal, TaskConfig};
 
-type Rgb = [u8; 3];
-
 const BACKGROUND: Rgb = [255, 255, 255];
-const WALL: Rgb = [0x22, 0x22, 0x22];
-const OBSTACLE: Rgb = [0x77, 0x77, 0x77];
-const GOAL: Rgb = [0x1e, 0x7b, 0x34];
-const OUTLINE: Rgb = [0x1d, 0x23, 0x30];
-const BOX: Rgb = [0xa8, 0x7b, 0x45];
-const HEAVY_BOX: Rgb = [0x5a, 0x3f, 0x1e];
-const ROBOT: Rgb = [0x34, 0x40, 0x5e];
-const ROBOT_RIM: Rgb = [0xff, 0xff, 0xff];
-const HEADING: Rgb = [0xff, 0xd3, 0x4d];
-const ROBOT_PATH: Rgb = [0x7a, 0x7f, 0x8a];
-
-/// The lab's colour of a floor of friction `mu`: pale blue (slippery) to sand (rough).
-pub fn band_colour(mu: f64) -> Rgb {
-    let t = mu.clamp(0.0, 1.0);
-    let (a, b) = ([207.0, 227.0, 247.0], [240.0, 205.0, 170.0]);
-    let c = |k: usize| (a[k] + (b[k] - a[k]) * t).round() as u8;
-    [c(0), c(1), c(2)]
-}
-
-/// The lab's colour of a box path over a band of friction `mu`.
-pub fn path_colour(mu: f64) -> Rgb {
-    if mu < 0.5 {
-        [0x1f, 0x5f, 0xa8]
-    } else {
-        [0xb0, 0x3a, 0x2e]
-    }
-}
 
 struct Canvas {
     w: usize,
@@ -191,9 +165,9 @@ pub fn draw(env: &pushwork::Env, width: usize, height: usize, paths: bool) -> Ve
         [(c.x(r.x_min), c.y(y0)), (c.x(r.x_max), c.y(y0)), (c.x(r.x_max), c.y(y1)), (c.x(r.x_min), c.y(y1))]
     };
     let above = band(&c, split, r.y_max);
-    c.fill_convex(&above, band_colour(f.mu_above));
+    c.fill_convex(&above, Band::of(f.mu_above, f.mu_below, f.mu_above).fill());
     let below = band(&c, r.y_min, split);
-    c.fill_convex(&below, band_colour(f.mu_below));
+    c.fill_convex(&below, Band::of(f.mu_below, f.mu_below, f.mu_above).fill());
     // Walls.
     let room = band(&c, r.y_min, r.y_max);
     for k in 0..4 {
@@ -243,7 +217,7 @@ pub fn draw(env: &pushwork::Env, width: usize, height: usize, paths: bool) -> Ve
                 let mu = if mid_y < f.split_y { f.mu_below } else { f.mu_above };
                 let a = (c.x(seg[0][0] as f64), c.y(seg[0][1] as f64));
                 let b = (c.x(seg[1][0] as f64), c.y(seg[1][1] as f64));
-                c.line(a, b, 3.0, path_colour(mu));
+                c.line(a, b, 3.0, Band::of(mu, f.mu_below, f.mu_above).path());
             }
         }
     }

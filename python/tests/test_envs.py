@@ -169,8 +169,8 @@ def test_render_rgb_array_in_the_lab_colours():
     frame = env.render()
     assert frame.shape == (384, 480, 3) and frame.dtype == np.uint8
     colours = {tuple(c) for c in frame.reshape(-1, 3)}
-    # Bands: mu 0.2 and 0.8 as the lab draws them; the robot; the box; the goal.
-    for c in [(214, 223, 232), (233, 209, 185), (0x34, 0x40, 0x5E), (0xA8, 0x7B, 0x45), (0x1E, 0x7B, 0x34)]:
+    # Bands: mu 0.2 and 0.8 as the lab draws them (slippery, rough); the robot; the box; the goal.
+    for c in [(0xD9, 0xEE, 0xF7), (0xE2, 0xB4, 0x7C), (0x34, 0x40, 0x5E), (0xA8, 0x7B, 0x45), (0x17, 0x65, 0x2A)]:
         assert c in colours, c
     for _ in range(20):
         env.step(0)

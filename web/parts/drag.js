@@ -1,6 +1,6 @@
 // Direct manipulation on a pane's canvas: drag the robot, a box or the goal (mouse or finger) to
-// set a new start for both panes, and turn the robot with the mouse wheel. The start is set at
-// step 0.
+// set a new start for both panes, and turn the robot with the mouse wheel. What is picked is what
+// is drawn; the start is set at step 0. A press on empty floor does nothing.
 
 function canvasPoint(canvas, ev) {
   const r = canvas.getBoundingClientRect();
@@ -12,6 +12,7 @@ export class Dragging {
     this.stage = stage;
     this.playback = playback;
     this.active = null; // { view, hit, moved, offset, refused }
+    this.turnTimer = null;
     for (const v of views) this.attach(v);
   }
 
@@ -21,7 +22,6 @@ export class Dragging {
     const guard = (fn) => stage.errors.guard('drag', fn);
     canvas.addEventListener('pointerdown', guard((ev) => {
       const [x, y] = canvasPoint(canvas, ev);
-      if (stage.lab.t > 0) stage.lab.seek(0);
       const hit = view.renderer.pick(view.pane.env, x, y);
       if (!hit) return;
       this.playback.pause();
@@ -63,6 +63,9 @@ export class Dragging {
       else stage.errors.clear('drag');
       stage.emit('start');
       stage.render();
+      // One new start per gesture, not per wheel notch: the fan is sampled when the wheel rests.
+      clearTimeout(this.turnTimer);
+      this.turnTimer = setTimeout(guard(() => stage.rebuilt()), 250);
     }), { passive: false });
   }
 }

@@ -58,17 +58,27 @@ export class EvaluationPanel {
     this.views = views;
     this.el = els; // { episodes, button, status, caption, chart }
     els.button.addEventListener('click', stage.errors.guard('evaluation', () => this.run()));
+    els.episodes.addEventListener('input', () => {
+      if (this.episodes() !== null) stage.errors.clear('episodes');
+    });
     barChart(els.chart, [], [], { xLabel: 'press "Evaluate both policies"', yLabel: 'episodes', title: 'Evaluation' });
+  }
+
+  /** The episodes asked for, or null if that is not a whole number from 1 to 200. */
+  episodes() {
+    const v = Number(this.el.episodes.value);
+    return Number.isInteger(v) && v >= 1 && v <= 200 ? v : null;
   }
 
   async run() {
     const { errors, lab } = this.stage;
     errors.clear('evaluation');
-    const episodes = Math.floor(Number(this.el.episodes.value));
-    if (!(episodes >= 1 && episodes <= 200)) {
-      errors.show('evaluation', 'Episodes must be a whole number from 1 to 200.');
+    const episodes = this.episodes();
+    if (episodes === null) {
+      errors.show('episodes', 'Episodes must be a whole number from 1 to 200.');
       return;
     }
+    errors.clear('episodes');
     if (lab.panes.every((p) => !lab.entryOf(p))) {
       errors.show('evaluation', 'Both panes are driven by you: choose a policy to evaluate.');
       return;

@@ -1,5 +1,6 @@
-// The keyboard: Space play/pause, "." step, "," back, R reset, and the arrow keys for a "you
-// drive" pane (a press steps once; a key held while playing steers at the robot's clock).
+// The keyboard: Space play/pause (wherever the focus is, but in a text field or a select), "."
+// step, "," back, R reset, and the arrow keys for a "you drive" pane (a press steps once; a key
+// held while playing steers at the robot's clock).
 import { KEYBOARD } from '../lab.js';
 
 const ARROWS = { ArrowUp: 'forward', ArrowLeft: 'turn left', ArrowRight: 'turn right', ArrowDown: 'stop' };
@@ -18,8 +19,9 @@ export function setupKeys(stage, playback, els) {
       playback.drive(action(ev.key));
       return;
     }
-    if (t instanceof HTMLSelectElement || (t instanceof HTMLButtonElement && ev.key === ' ')) return;
+    if (t instanceof HTMLSelectElement) return;
     if (ev.key === ' ') {
+      // Also with a button focused: Space is Play/Pause on this page (Enter presses a button).
       ev.preventDefault();
       playback.toggle();
     } else if (ev.key === '.') {
@@ -31,6 +33,8 @@ export function setupKeys(stage, playback, els) {
     }
   }));
   document.addEventListener('keyup', (ev) => {
+    // A button is pressed by Space on its keyup: not here, where Space was Play/Pause.
+    if (ev.key === ' ' && ev.target instanceof HTMLButtonElement) ev.preventDefault();
     if (ev.key in ARROWS) playback.release(action(ev.key));
   });
 }

@@ -97,8 +97,8 @@ export class PaneView {
       accent: this.accent,
       labels: true,
       title: canvas.clientWidth >= 300 ? `${this.side.toUpperCase()}: ${this.label()}` : undefined,
-      view: viewOf(cfg),
-      legend: canvas.clientWidth >= 420,
+      // The whole room, to scale, in both panes; the legend is the page's, under the panes.
+      legend: false,
     });
     const f = Array.from(pane.env.frame());
     canvas.dataset.robot = f.slice(0, 3).map((x) => x.toFixed(4)).join(',');
@@ -140,7 +140,8 @@ export class PaneView {
       const d = document.createElement('div');
       const p = probs ? probs[k] : null;
       d.className = `p${action === k && n ? ' chosen' : ''}`;
-      d.innerHTML = `<div class="bar" style="height:${p === null ? 0 : Math.round(100 * p)}%"></div><span><b aria-hidden="true">${SYMBOLS[name] || ''}</b><i> ${name}</i>${p === null ? '' : ` ${p.toFixed(2)}`}</span>`;
+      // The text on the cell's light ground, the probability as a bar along the bottom under it.
+      d.innerHTML = `<span><b aria-hidden="true">${SYMBOLS[name] || ''}</b><i> ${name}</i>${p === null ? '' : ` ${p.toFixed(2)}`}</span><div class="bar" style="width:${p === null ? 0 : Math.round(100 * p)}%"></div>`;
       d.title = p === null ? (pane.policyId === KEYBOARD ? 'your action' : 'no step yet') : `probability of ${name}: ${p.toFixed(3)}`;
       box.appendChild(d);
     });
@@ -181,18 +182,6 @@ export class PaneView {
   }
 }
 
-/** The part of the floor worth drawing: the room, or for a goal circle the circle and a margin. */
-function viewOf(cfg) {
-  if (cfg.goal.kind !== 'leave-circle') return undefined;
-  const c = cfg.goal.centre || [cfg.robotStart.x, cfg.robotStart.y];
-  const r = cfg.goal.radius + 0.9;
-  const room = cfg.room;
-  return {
-    xMin: Math.max(room.xMin, c[0] - r), xMax: Math.min(room.xMax, c[0] + r),
-    yMin: Math.max(room.yMin, c[1] - r), yMax: Math.min(room.yMax, c[1] + r),
-  };
-}
-
 /** Makes the panes' markup from the template, one per side, into `container`. */
 export function makePaneMarkup(template, container, sides) {
   for (const side of sides) {
@@ -214,4 +203,23 @@ export function meterScale(lab) {
     m = Math.max(m, p.env.episode().summary.pushingEnergy, e && e.budget ? e.budget.joules * 1.25 : 0);
   }
   return Math.max(50, Math.ceil((m * 1.1) / 10) * 10);
+}
+
+/** The legend of the scene under the panes, from the engine's renderer (its colours and words). */
+export class Legend {
+  constructor(box) {
+    this.box = box;
+    this.html = '';
+  }
+
+  render(view) {
+    const entries = view.renderer.legend(view.pane.env);
+    const html = entries
+      .map((e) => `<span class="item"><span class="swatch ${e.kind}" style="--c:${escape(e.colour)}"></span>${escape(e.label)}</span>`)
+      .join('');
+    if (html !== this.html) {
+      this.box.innerHTML = html;
+      this.html = html;
+    }
+  }
 }

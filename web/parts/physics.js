@@ -22,6 +22,12 @@ export class PhysicsPanel {
       stage.errors.clear('physics');
       stage.rebuild();
     }));
+    // A message about a value goes as soon as the values are good again.
+    for (const input of [els.muBelow, els.muAbove, els.masses]) {
+      input.addEventListener('input', () => {
+        if (this.read().problems.length === 0) stage.errors.clear('physics');
+      });
+    }
     stage.on('rebuilt', () => this.sync());
   }
 

@@ -78,10 +78,12 @@ export class Policies {
       return;
     }
     let entry;
+    const text = await file.text();
     try {
-      entry = stage.catalogue.add({ id: stage.catalogue.nextId('imported'), text: await file.text(), label: `imported: ${file.name}`, origin: 'imported' });
+      entry = stage.catalogue.add({ id: stage.catalogue.nextId('imported'), text, label: `imported: ${file.name}`, origin: 'imported' });
     } catch (e) {
-      stage.errors.show('import', `Cannot import ${file.name}: ${e.message || e}`);
+      const detail = String((e && e.message) || e);
+      stage.errors.show('import', `Cannot import ${file.name}: ${importProblem(text, detail)}`, detail);
       return;
     }
     if (entry.task !== stage.lab.scene.task) {
@@ -91,4 +93,21 @@ export class Policies {
     this.play(0, entry.id);
     this.el.status.textContent = `Imported ${file.name}: it plays on the left.`;
   }
+}
+
+/** What is wrong with a policy file the engine refused, in words; the engine's own message goes
+ * below it as the detail. */
+export function importProblem(text, detail) {
+  let json;
+  try {
+    json = JSON.parse(text);
+  } catch {
+    return 'it is not JSON, so it is no policy file (a policy file is the JSON that "Export" or pushwork train writes).';
+  }
+  if (!json || typeof json !== 'object' || json.format !== 'pushwork-policy') {
+    return 'it is JSON, but not a pushwork policy file.';
+  }
+  if (/trained for the task/.test(detail)) return detail;
+  if (/version/.test(detail)) return 'it is a policy file of another version of pushwork; train it again with this one.';
+  return 'it is a pushwork policy file, but a damaged or incomplete one.';
 }

@@ -13,7 +13,11 @@ export class SceneControls {
     for (const t of taskOrder(stage.facts)) if (stage.index.tasks[t]) els.task.add(new Option(TASK_LABELS[t] || t, t));
     const guard = (source, fn) => stage.errors.guard(source, fn);
     els.task.addEventListener('change', guard('task', () => this.setTask(els.task.value)));
-    els.note.addEventListener('click', () => els.note.classList.toggle('open'));
+    els.note.addEventListener('click', () => {
+      els.note.classList.toggle('open');
+      els.note.style.minHeight = '';
+    });
+    window.addEventListener('resize', () => this.showNote(true));
     els.seed.addEventListener('change', guard('seed', () => this.setSeed(els.seed.value)));
     els.configuration.addEventListener('change', guard('scene', () => {
       stage.lab.scene.configuration = Number(els.configuration.value);
@@ -37,6 +41,7 @@ export class SceneControls {
     stage.on('rebuilt', () => {
       this.writeUrl();
       this.sync();
+      this.showNote();
     });
     stage.on('start', () => this.writeUrl());
   }
@@ -64,10 +69,24 @@ export class SceneControls {
     el.seed.value = lab.scene.seed;
   }
 
-  showNote() {
-    const spec = this.stage.index.tasks[this.stage.lab.scene.task];
-    this.el.note.textContent = spec.note || '';
-    this.el.note.classList.remove('open');
+  /** The task's note. Its numbers are measured on the task's default scene: once the scene is
+   * changed (physics edits, a dragged start, a moved goal), the note says so. It keeps the height
+   * of its longer form either way, so that the panes below never jump. */
+  showNote(force = false) {
+    const { scene } = this.stage.lab;
+    const note = this.el.note;
+    const text = this.stage.index.tasks[scene.task].note || '';
+    const changed = Object.keys(scene.edits).length > 0 || scene.placement || scene.goal;
+    const prefix = text ? 'About the default scene (you changed it): ' : '';
+    const shown = changed ? prefix + text : text;
+    if (!force && note.textContent === shown && note.dataset.task === scene.task) return;
+    note.style.minHeight = '';
+    note.textContent = prefix + text;
+    const h = note.offsetHeight;
+    note.textContent = shown;
+    note.style.minHeight = `${h}px`;
+    note.dataset.task = scene.task;
+    note.classList.remove('open');
   }
 
   setSeed(text) {
@@ -78,6 +97,7 @@ export class SceneControls {
       this.el.seed.value = stage.lab.scene.seed;
       return;
     }
+    stage.errors.clear('seed');
     stage.lab.scene.seed = v;
     stage.rebuild();
   }
@@ -99,7 +119,6 @@ export class SceneControls {
     });
     this.el.task.value = task;
     this.policies.refresh();
-    this.showNote();
     this.stage.rebuild();
   }
 

@@ -17,7 +17,7 @@ export class TrainingPanel {
   constructor(stage, policies, els) {
     this.stage = stage;
     this.policies = policies;
-    this.el = els; // { cost, budget, budgetValue, steps, start, stop, progress, status, chart }
+    this.el = els; // { cost, budget, budgetValue, steps, start, stop, progress, status, chart, energyChart }
     this.worker = null;
     this.job = 0;
     this.curve = [];
@@ -29,6 +29,7 @@ export class TrainingPanel {
     els.budget.addEventListener('input', () => this.budgetLabel());
     els.start.addEventListener('click', guard(() => this.start()));
     els.stop.addEventListener('click', () => this.worker && this.worker.postMessage({ type: 'stop' }));
+    els.steps.addEventListener('change', () => this.worker || this.renderChart());
     this.budgetLabel();
     this.renderChart();
   }
@@ -55,16 +56,23 @@ export class TrainingPanel {
     this.el.budgetValue.textContent = useBudget ? `${this.el.budget.value} J` : 'none';
   }
 
+  /** The learning curve in two charts, one unit each: the success rate, and the energy of the
+   * successes against the budget. */
   renderChart() {
     const c = this.curve;
     const budget = this.budget;
+    const x = (p) => p.steps / 1000;
+    const xMax = c.length ? c[c.length - 1].totalSteps / 1000 : Number(this.el.steps.value) / 1000;
+    const empty = this.worker ? 'waiting for the first update\u2026' : 'press "Start training"';
     lineChart(this.el.chart, [
-      { label: 'success rate (x100 %)', color: '#146c2e', marker: 'triangle', points: c.map((p) => [p.steps / 1000, p.successRate === null ? NaN : 100 * p.successRate]) },
-      { label: 'energy of successes (J)', color: '#7a4b00', dash: [5, 3], marker: 'square', points: c.map((p) => [p.steps / 1000, p.successEnergy === null ? NaN : p.successEnergy]) },
+      { label: 'success rate', color: '#146c2e', marker: 'triangle', points: c.map((p) => [x(p), p.successRate === null ? NaN : 100 * p.successRate]) },
+    ], { xLabel: 'training steps (thousands)', yLabel: 'success (%)', xMin: 0, xMax, yMin: 0, yMax: 100, title: 'Training: success rate', empty });
+    lineChart(this.el.energyChart, [
+      { label: 'energy of successes', color: '#7a4b00', dash: [5, 3], marker: 'square', points: c.map((p) => [x(p), p.successEnergy === null ? NaN : p.successEnergy]) },
     ], {
-      xLabel: 'training steps (thousands)', yLabel: '% or J', yMin: 0,
+      xLabel: 'training steps (thousands)', yLabel: 'J per success', xMin: 0, xMax, yMin: 0,
       refs: budget ? [{ y: budget, label: `budget ${budget} J`, color: '#7a4b00' }] : [],
-      title: 'Training',
+      title: 'Training: energy of successes', empty,
     });
   }
 
@@ -76,15 +84,16 @@ export class TrainingPanel {
     const job = ++this.job;
     this.curve = [];
     this.budget = recipe.budget || null;
-    this.renderChart();
     const worker = new Worker(new URL('../worker.js', import.meta.url), { type: 'module' });
     this.worker = worker;
+    this.renderChart();
     el.start.disabled = true;
     el.stop.disabled = false;
     el.status.textContent = `Training a ${recipe.task} policy (${recipe.budget ? `budget ${recipe.budget} J` : recipe.cost})\u2026`;
     const finish = () => {
       worker.terminate();
       this.worker = null;
+      if (!this.curve.length) this.renderChart();
       el.start.disabled = false;
       el.stop.disabled = true;
     };

@@ -1,15 +1,18 @@
 //! `Renderer` in JS: the scene drawn in Rust, straight from an env's state onto a 2D canvas (an
 //! `HTMLCanvasElement`, or an `OffscreenCanvas` in a worker), with no per-frame serialisation: to
-//! scale, the bands coloured by their mu (with a legend), the goal, obstacles, the robot's and the
-//! boxes' paths (each box segment coloured by the band under it), the boxes with their masses and
-//! the robot with its heading; sharp at any devicePixelRatio. It also maps canvas points back to the
-//! floor, so that a page can let people drag the robot, the boxes and the goal.
+//! scale, the floor's own slippery and rough band (colours from [`crate::palette`], with a legend
+//! that a page may also draw itself, `legend`), the goal, obstacles, the robot's and the boxes'
+//! paths (each box segment coloured by the band under it), the boxes with their masses and the
+//! robot with its heading; sharp at any devicePixelRatio. Labels are placed where they overlap
+//! nothing and stay on the canvas (a mass too wide for its box goes beside it). It also maps canvas
+//! points back to the floor, so that a page can let people drag the robot, the boxes and the goal.
 
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, OffscreenCanvas};
 
+use crate::palette::{self, css, Band};
 use crate::sim::geometry::Rect;
 use crate::task::config::{Goal, TaskConfig};
 use crate::web::convert::{bad, finite, get_index, is_array, length_of, options, to_js};
@@ -67,21 +70,27 @@ pub struct JsRenderer {
     pad: f64,
 }
 
-/// The colour of a floor of friction `mu`: pale blue for slippery (mu 0) through to a warm sand
-/// for rough (mu 1 and above), so that a swapped floor is drawn as what it is.
-fn band_colour(mu: f64) -> String {
-    let t = (mu / 1.0).clamp(0.0, 1.0);
-    let (a, b) = ((207.0, 227.0, 247.0), (240.0, 205.0, 170.0));
-    let c = |x: f64, y: f64| (x + (y - x) * t).round() as u8;
-    format!("rgb({},{},{})", c(a.0, b.0), c(a.1, b.1), c(a.2, b.2))
+/// One entry of the legend (`legend`): a swatch of `colour` drawn as a `fill`, a `line`, a
+/// `dash`ed line or a `faint` line, and its text.
+#[derive(Serialize)]
+struct LegendEntry {
+    kind: &'static str,
+    colour: String,
+    label: String,
 }
 
-/// The darker colour of a box path over a band of friction `mu`.
-fn path_colour(mu: f64) -> &'static str {
-    if mu < 0.5 {
-        "#1f5fa8"
-    } else {
-        "#b03a2e"
+/// A label's box on the canvas (CSS pixels, top-left corner and size).
+#[derive(Clone, Copy)]
+struct Boxed {
+    x: f64,
+    y: f64,
+    w: f64,
+    h: f64,
+}
+
+impl Boxed {
+    fn overlaps(&self, o: &Boxed) -> bool {
+        self.x < o.x + o.w && o.x < self.x + self.w && self.y < o.y + o.h && o.y < self.y + self.h
     }
 }
 
@@ -175,26 +184,43 @@ impl JsRenderer {
             None => cfg.room,
         };
         self.font_px = (w / 45.0).clamp(11.0, 14.0);
-        let legend_h = if o.legend { 2.0 * self.font_px } else { 0.0 };
+        let entries = if o.legend { self.legend_entries(cfg) } else { vec![] };
+        let legend_rows = self.legend_layout(&entries).last().map_or(0.0, |p| p.1 + 1.0);
+        let legend_h = legend_rows * 1.6 * self.font_px + if o.legend { 0.4 * self.font_px } else { 0.0 };
         self.pad = 8.0;
         let s = ((w - 2.0 * self.pad) / (room.x_max - room.x_min))
             .min((h - 2.0 * self.pad - legend_h) / (room.y_max - room.y_min))
             .max(1e-3);
         self.scale = s;
         self.room = room;
-        self.draw_floor(cfg, &o);
+        // Labels are placed clear of each other, of the boxes and of the robot; the title's place
+        // is taken first, and it is drawn last, over the floor.
+        let mut taken = vec![];
+        let bold = self.font(true);
+        let title = o.title.as_ref().and_then(|t| {
+            let t = self.fitted(t, w - 2.0 * self.pad - 8.0, &bold);
+            self.place(&t, &bold, &[(self.pad + 4.0, self.pad + 2.0)], &mut taken, &[]).map(|b| (t, b))
+        });
+        self.draw_floor(cfg);
         self.draw_ghosts();
+        let mut bodies = vec![];
         if let Some(world) = env.env.world() {
             if o.paths {
                 self.draw_paths(env, cfg);
             }
-            self.draw_bodies(world, cfg, &o);
+            bodies = self.draw_bodies(world, cfg, &o);
+            if o.labels {
+                self.label_boxes(world, cfg, &bodies, &mut taken);
+            }
         }
-        if let Some(t) = &o.title {
-            self.text(t, self.pad + 6.0, self.pad + 1.4 * self.font_px, &self.font(true), "#1d2330", "left");
+        if o.labels {
+            self.label_floor(cfg, &mut taken, &bodies);
+        }
+        if let Some((t, b)) = title {
+            self.label(&t, b, &bold, &css(palette::INK));
         }
         if o.legend {
-            self.draw_legend(cfg, h - legend_h + 4.0);
+            self.draw_legend(&entries, h - legend_h + 4.0);
         }
         Ok(())
     }
@@ -265,6 +291,16 @@ impl JsRenderer {
         }
         Ok(JsValue::NULL)
     }
+
+    /// The legend of an env's scene, for a page to draw beside the canvas: `[{ kind: "fill" |
+    /// "line" | "dash" | "faint", colour, label }]` (the floor's bands with their mu, the box path
+    /// on each, the goal, and the faint paths of other episodes when some are set).
+    #[wasm_bindgen(
+        unchecked_return_type = "{ kind: 'fill' | 'line' | 'dash' | 'faint'; colour: string; label: string }[]"
+    )]
+    pub fn legend(&self, env: &JsEnv) -> Result<JsValue, JsError> {
+        to_js(&self.legend_entries(env.env.config()))
+    }
 }
 
 impl JsRenderer {
@@ -282,83 +318,231 @@ impl JsRenderer {
         format!("{}{:.0}px system-ui, sans-serif", if bold { "bold " } else { "" }, self.font_px)
     }
 
-    fn text(&self, t: &str, x: f64, y: f64, font: &str, colour: &str, align: &str) {
+    /// The floor's bands as the legend names them: (band, mu) below and above the split.
+    fn bands(cfg: &TaskConfig) -> [(Band, f64); 2] {
+        let f = cfg.floor;
+        [
+            (Band::of(f.mu_below, f.mu_below, f.mu_above), f.mu_below),
+            (Band::of(f.mu_above, f.mu_below, f.mu_above), f.mu_above),
+        ]
+    }
+
+    fn legend_entries(&self, cfg: &TaskConfig) -> Vec<LegendEntry> {
+        let entry = |kind, colour, label: String| LegendEntry { kind, colour, label };
+        let mut out = vec![];
+        let [below, above] = Self::bands(cfg);
+        if below.0 == Band::Even {
+            out.push(entry("fill", css(Band::Even.fill()), format!("floor, mu {}", below.1)));
+            out.push(entry("line", css(Band::Even.path()), "box path".into()));
+        } else {
+            let (slippery, rough) = if below.0 == Band::Slippery { (below, above) } else { (above, below) };
+            out.push(entry("fill", css(Band::Slippery.fill()), format!("slippery band, mu {}", slippery.1)));
+            out.push(entry("fill", css(Band::Rough.fill()), format!("rough band, mu {}", rough.1)));
+            out.push(entry("line", css(Band::Slippery.path()), "box path on the slippery band".into()));
+            out.push(entry("line", css(Band::Rough.path()), "box path on the rough band".into()));
+        }
+        let goal = match cfg.goal {
+            Goal::Region { .. } => "goal",
+            Goal::LeaveCircle { .. } => "goal: push one box out of the circle",
+        };
+        out.push(entry("dash", css(palette::GOAL), goal.into()));
+        if !self.ghosts.is_empty() {
+            out.push(entry("faint", ghost_colour(), "faint: the box in other episodes".into()));
+        }
+        out
+    }
+
+    /// `t`, cut with an ellipsis to at most `max` pixels wide in `font`.
+    fn fitted(&self, t: &str, max: f64, font: &str) -> String {
+        self.ctx.set_font(font);
+        let width = |s: &str| self.ctx.measure_text(s).map_or(7.0 * s.len() as f64, |m| m.width());
+        if width(t) <= max {
+            return t.to_string();
+        }
+        let mut chars: Vec<char> = t.chars().collect();
+        while !chars.is_empty() && width(&format!("{}\u{2026}", chars.iter().collect::<String>())) > max {
+            chars.pop();
+        }
+        format!("{}\u{2026}", chars.iter().collect::<String>())
+    }
+
+    /// The box a label of `t` in `font` takes (with a pixel of margin round the glyphs).
+    fn measure(&self, t: &str, font: &str) -> (f64, f64) {
+        self.ctx.set_font(font);
+        let w = self.ctx.measure_text(t).map_or(7.0 * t.len() as f64, |m| m.width());
+        (w + 4.0, 1.3 * self.font_px)
+    }
+
+    /// The first of `candidates` (top-left corners) where a label of `t` lies on the canvas,
+    /// clear of the labels `taken` and of `avoid`; it is then taken. None if there is no room.
+    fn place(
+        &self,
+        t: &str,
+        font: &str,
+        candidates: &[(f64, f64)],
+        taken: &mut Vec<Boxed>,
+        avoid: &[Boxed],
+    ) -> Option<Boxed> {
+        let (w, h) = self.measure(t, font);
+        let (cw, ch) = self.size;
+        let b = candidates.iter().map(|&(x, y)| Boxed { x, y, w, h }).find(|b| {
+            b.x >= 0.0
+                && b.y >= 0.0
+                && b.x + b.w <= cw
+                && b.y + b.h <= ch
+                && !taken.iter().chain(avoid).any(|o| o.overlaps(b))
+        })?;
+        taken.push(b);
+        Some(b)
+    }
+
+    /// Draws a label in its box, dark on a light halo so that it reads on any floor.
+    fn label(&self, t: &str, b: Boxed, font: &str, colour: &str) {
         let ctx = &self.ctx;
         ctx.set_font(font);
+        ctx.set_text_align("left");
+        let (x, y) = (b.x + 2.0, b.y + 0.98 * self.font_px);
+        ctx.set_stroke_style_str("rgba(255, 255, 255, 0.85)");
+        ctx.set_line_width(3.0);
+        ctx.set_line_join("round");
+        let _ = ctx.stroke_text(t, x, y);
         ctx.set_fill_style_str(colour);
-        ctx.set_text_align(align);
         let _ = ctx.fill_text(t, x, y);
     }
 
-    fn draw_floor(&self, cfg: &TaskConfig, o: &RenderOptions) {
+    /// The canvas box of the room drawn: left, top, right, bottom.
+    fn room_px(&self, cfg: &TaskConfig) -> (f64, f64, f64, f64) {
+        let r = cfg.room;
+        (self.x(r.x_min), self.y(r.y_max), self.x(r.x_max), self.y(r.y_min))
+    }
+
+    fn draw_floor(&self, cfg: &TaskConfig) {
         let ctx = &self.ctx;
-        let (r, f) = (cfg.room, cfg.floor);
-        let (x0, x1, y0, y1) = (self.x(r.x_min), self.x(r.x_max), self.y(r.y_max), self.y(r.y_min));
-        let split = f.split_y.clamp(r.y_min, r.y_max);
-        ctx.set_fill_style_str(&band_colour(f.mu_above));
-        ctx.fill_rect(x0, y0, x1 - x0, self.y(split) - y0);
-        ctx.set_fill_style_str(&band_colour(f.mu_below));
-        ctx.fill_rect(x0, self.y(split), x1 - x0, y1 - self.y(split));
-        if o.labels {
-            // At the corners of what is drawn (the room, or the view inside it).
-            let font = self.font(false);
-            let (w, h) = self.size;
-            let lx1 = x1.min(w - self.pad);
-            let (ly0, ly1) = (y0.max(self.pad), y1.min(h - self.pad));
-            let fp = self.font_px;
-            if f.mu_below == f.mu_above {
-                self.text(&format!("mu = {}", f.mu_below), lx1 - 6.0, ly1 - 0.6 * fp, &font, "#333", "right");
-            } else {
-                self.text(&format!("mu = {}", f.mu_above), lx1 - 6.0, ly0 + 1.4 * fp, &font, "#333", "right");
-                self.text(&format!("mu = {}", f.mu_below), lx1 - 6.0, ly1 - 0.6 * fp, &font, "#333", "right");
-            }
+        let f = cfg.floor;
+        let (x0, y0, x1, y1) = self.room_px(cfg);
+        let split = self.y(f.split_y.clamp(cfg.room.y_min, cfg.room.y_max));
+        let [below, above] = Self::bands(cfg);
+        if below.0 == Band::Even {
+            // One fill, so that no seam shows where the bands would meet.
+            ctx.set_fill_style_str(&css(Band::Even.fill()));
+            ctx.fill_rect(x0, y0, x1 - x0, y1 - y0);
+        } else {
+            ctx.set_fill_style_str(&css(above.0.fill()));
+            ctx.fill_rect(x0, y0, x1 - x0, split - y0);
+            ctx.set_fill_style_str(&css(below.0.fill()));
+            ctx.fill_rect(x0, split, x1 - x0, y1 - split);
         }
-        ctx.set_stroke_style_str("#222");
+        ctx.set_stroke_style_str(&css(palette::WALL));
         ctx.set_line_width(3.0);
         ctx.stroke_rect(x0, y0, x1 - x0, y1 - y0);
         for ob in &cfg.obstacles {
-            self.rect((ob.pose.x, ob.pose.y, ob.pose.angle), (ob.size_x, ob.size_y), "#777", None);
+            self.rect((ob.pose.x, ob.pose.y, ob.pose.angle), (ob.size_x, ob.size_y), &css(palette::OBSTACLE));
         }
         // The goal.
         let _ = ctx.set_line_dash(&js_sys::Array::of2(&6.0.into(), &4.0.into()));
-        ctx.set_stroke_style_str("#1e7b34");
+        ctx.set_stroke_style_str(&css(palette::GOAL));
         ctx.set_line_width(2.0);
         match cfg.goal {
-            Goal::Region { region: g } => {
-                let (gx, gy) = (self.x(g.x_min.max(r.x_min)), self.y(g.y_max.min(r.y_max)));
-                let (gw, gh) = (self.x(g.x_max.min(r.x_max)) - gx, self.y(g.y_min.max(r.y_min)) - gy);
-                ctx.stroke_rect(gx, gy, gw, gh);
-                if o.labels {
-                    let fp = self.font_px;
-                    self.text(
-                        "goal",
-                        gx + 6.0,
-                        gy.max(self.pad) + 1.4 * fp,
-                        &self.font(true),
-                        "#1e7b34",
-                        "left",
-                    );
-                }
+            Goal::Region { .. } => {
+                let g = self.goal_px(cfg);
+                ctx.stroke_rect(g.x, g.y, g.w, g.h);
             }
             Goal::LeaveCircle { radius, .. } => {
                 let c = cfg.circle_centre();
                 ctx.begin_path();
                 let _ = ctx.arc(self.x(c.x), self.y(c.y), radius * self.scale, 0.0, std::f64::consts::TAU);
                 ctx.stroke();
-                if o.labels {
-                    let (cx, cy) = (self.x(c.x), self.y(c.y - radius));
-                    let fp = self.font_px;
-                    self.text("push one box out", cx, cy + 1.3 * fp, &self.font(true), "#1e7b34", "center");
-                }
             }
         }
         let _ = ctx.set_line_dash(&js_sys::Array::new());
     }
 
+    /// The goal region's box on the canvas, clipped to the room.
+    fn goal_px(&self, cfg: &TaskConfig) -> Boxed {
+        let r = cfg.room;
+        let Goal::Region { region: g } = cfg.goal else { return Boxed { x: 0.0, y: 0.0, w: 0.0, h: 0.0 } };
+        let (gx, gy) = (self.x(g.x_min.max(r.x_min)), self.y(g.y_max.min(r.y_max)));
+        Boxed { x: gx, y: gy, w: self.x(g.x_max.min(r.x_max)) - gx, h: self.y(g.y_min.max(r.y_min)) - gy }
+    }
+
+    /// The mu of each band and the goal's name, each where it overlaps nothing (or left out: the
+    /// legend names them too).
+    fn label_floor(&self, cfg: &TaskConfig, taken: &mut Vec<Boxed>, bodies: &[Boxed]) {
+        let (x0, y0, x1, y1) = self.room_px(cfg);
+        let split = self.y(cfg.floor.split_y.clamp(cfg.room.y_min, cfg.room.y_max));
+        let font = self.font(false);
+        let ink = css(palette::INK);
+        let m = 6.0;
+        let [below, above] = Self::bands(cfg);
+        let corners = |t: &str, top: f64, bottom: f64| {
+            let (w, h) = self.measure(t, &font);
+            vec![
+                (x1 - m - w, top + 4.0),
+                (x1 - m - w, bottom - 4.0 - h),
+                (x0 + m, bottom - 4.0 - h),
+                (x0 + m, top + 4.0),
+                (0.5 * (x0 + x1 - w), bottom - 4.0 - h),
+                (0.5 * (x0 + x1 - w), top + 4.0),
+            ]
+        };
+        if below.0 == Band::Even {
+            let t = format!("mu = {}", below.1);
+            if let Some(b) = self.place(&t, &font, &corners(&t, y0, y1), taken, bodies) {
+                self.label(&t, b, &font, &ink);
+            }
+        } else {
+            for (band, top, bottom) in [(above, y0, split), (below, split, y1)] {
+                let t = format!("mu = {}", band.1);
+                if let Some(b) = self.place(&t, &font, &corners(&t, top, bottom), taken, bodies) {
+                    self.label(&t, b, &font, &ink);
+                }
+            }
+        }
+        let bold = self.font(true);
+        let goal = css(palette::GOAL);
+        let (t, candidates) = match cfg.goal {
+            Goal::Region { .. } => {
+                let g = self.goal_px(cfg);
+                let (w, h) = self.measure("goal", &bold);
+                let right = g.x + g.w - m - w;
+                let bottom = g.y + g.h - 4.0 - h;
+                (
+                    "goal",
+                    vec![
+                        (g.x + m, g.y + 4.0),
+                        (g.x + m, bottom),
+                        (right, bottom),
+                        (right, g.y + 4.0),
+                        (g.x - w - 4.0, g.y + 4.0),
+                        (g.x + m, g.y + g.h + 4.0),
+                    ],
+                )
+            }
+            Goal::LeaveCircle { radius, .. } => {
+                let t = "push one box out";
+                let c = cfg.circle_centre();
+                let (cx, top, bottom) = (self.x(c.x), self.y(c.y + radius), self.y(c.y - radius));
+                let (w, h) = self.measure(t, &bold);
+                (
+                    t,
+                    vec![
+                        (cx - w / 2.0, bottom + 4.0),
+                        (cx - w / 2.0, top - 4.0 - h),
+                        (cx - w / 2.0, bottom - 4.0 - h),
+                        (cx - w / 2.0, top + 4.0),
+                    ],
+                )
+            }
+        };
+        if let Some(b) = self.place(t, &bold, &candidates, taken, bodies) {
+            self.label(t, b, &bold, &goal);
+        }
+    }
+
     fn draw_ghosts(&self) {
         let ctx = &self.ctx;
         ctx.set_line_width(1.5);
-        ctx.set_stroke_style_str("rgba(29, 35, 48, 0.28)");
+        ctx.set_stroke_style_str(&ghost_colour());
         for path in &self.ghosts {
             self.stroke_polyline(path);
         }
@@ -382,17 +566,18 @@ impl JsRenderer {
     fn draw_paths(&self, env: &JsEnv, cfg: &TaskConfig) {
         let ctx = &self.ctx;
         let rec = env.env.recorder();
+        let f = cfg.floor;
         ctx.set_line_width(2.0);
         let _ = ctx.set_line_dash(&js_sys::Array::of2(&4.0.into(), &3.0.into()));
-        ctx.set_stroke_style_str("#7a7f8a");
+        ctx.set_stroke_style_str(&css(palette::ROBOT_PATH));
         self.stroke_polyline(&rec.robot_path);
         let _ = ctx.set_line_dash(&js_sys::Array::new());
         ctx.set_line_width(3.0);
         for path in &rec.box_paths {
             for seg in path.windows(2) {
                 let mid_y = 0.5 * (seg[0][1] + seg[1][1]) as f64;
-                let mu = if mid_y < cfg.floor.split_y { cfg.floor.mu_below } else { cfg.floor.mu_above };
-                ctx.set_stroke_style_str(path_colour(mu));
+                let mu = if mid_y < f.split_y { f.mu_below } else { f.mu_above };
+                ctx.set_stroke_style_str(&css(Band::of(mu, f.mu_below, f.mu_above).path()));
                 ctx.begin_path();
                 ctx.move_to(self.x(seg[0][0] as f64), self.y(seg[0][1] as f64));
                 ctx.line_to(self.x(seg[1][0] as f64), self.y(seg[1][1] as f64));
@@ -401,35 +586,95 @@ impl JsRenderer {
         }
     }
 
-    fn draw_bodies(&self, world: &crate::sim::World, cfg: &TaskConfig, o: &RenderOptions) {
+    /// Draws the boxes and the robot; returns their boxes on the canvas (the boxes', then the
+    /// robot's), which labels keep clear of.
+    fn draw_bodies(&self, world: &crate::sim::World, cfg: &TaskConfig, o: &RenderOptions) -> Vec<Boxed> {
         let heaviest = cfg.boxes.iter().map(|b| b.mass).fold(0.0, f64::max);
+        let mut out = vec![];
         for (i, b) in cfg.boxes.iter().enumerate() {
             let (p, a) = world.box_pose(i);
-            let fill = if cfg.boxes.len() > 1 && b.mass == heaviest { "#5a3f1e" } else { "#a87b45" };
-            let label = o.labels.then(|| format!("{} kg", b.mass));
-            self.rect((p.x, p.y, a), (b.size_x, b.size_y), fill, label.as_deref());
+            let fill =
+                if cfg.boxes.len() > 1 && b.mass == heaviest { palette::HEAVY_BOX } else { palette::BOX };
+            self.rect((p.x, p.y, a), (b.size_x, b.size_y), &css(fill));
+            let (hw, hh) = self.turned_half(b.size_x, b.size_y, a);
+            out.push(Boxed { x: self.x(p.x) - hw, y: self.y(p.y) - hh, w: 2.0 * hw, h: 2.0 * hh });
         }
         let ctx = &self.ctx;
         let (p, h) = world.robot_pose();
         let r = cfg.robot.radius * self.scale;
         let (x, y) = (self.x(p.x), self.y(p.y));
-        ctx.set_fill_style_str("#34405e");
+        ctx.set_fill_style_str(&css(palette::ROBOT));
         ctx.begin_path();
         let _ = ctx.arc(x, y, r, 0.0, std::f64::consts::TAU);
         ctx.fill();
         ctx.set_line_width(3.0);
-        ctx.set_stroke_style_str(o.accent.as_deref().unwrap_or("#ffffff"));
+        ctx.set_stroke_style_str(&o.accent.clone().unwrap_or_else(|| css(palette::ROBOT_RIM)));
         ctx.stroke();
-        ctx.set_stroke_style_str("#ffd34d");
+        ctx.set_stroke_style_str(&css(palette::HEADING));
         ctx.begin_path();
         ctx.move_to(x, y);
         ctx.line_to(x + libm::cos(h) * r, y - libm::sin(h) * r);
         ctx.stroke();
+        out.push(Boxed { x: x - r - 1.5, y: y - r - 1.5, w: 2.0 * r + 3.0, h: 2.0 * r + 3.0 });
+        out
     }
 
-    /// A rectangle of `size` (m) at `pose` (centre x, y and angle), filled and outlined, with an
-    /// upright label.
-    fn rect(&self, pose: (f64, f64, f64), size: (f64, f64), fill: &str, label: Option<&str>) {
+    /// Half the width and height (px) of the upright box round a `sx` x `sy` m box turned by `a`.
+    fn turned_half(&self, sx: f64, sy: f64, a: f64) -> (f64, f64) {
+        let (c, s) = (libm::cos(a).abs(), libm::sin(a).abs());
+        (0.5 * self.scale * (sx * c + sy * s), 0.5 * self.scale * (sx * s + sy * c))
+    }
+
+    /// Each box's mass: inside the box, white on dark, when it fits there upright; else beside
+    /// the box, wherever it overlaps nothing.
+    fn label_boxes(
+        &self,
+        world: &crate::sim::World,
+        cfg: &TaskConfig,
+        bodies: &[Boxed],
+        taken: &mut Vec<Boxed>,
+    ) {
+        let font = format!("bold {:.0}px system-ui, sans-serif", self.font_px - 1.0);
+        for (i, b) in cfg.boxes.iter().enumerate() {
+            let t = format!("{} kg", b.mass);
+            let (p, a) = world.box_pose(i);
+            let (w, h) = self.measure(&t, &font);
+            let (tw, th) = (w - 2.0, 0.9 * (self.font_px - 1.0));
+            let (c, s) = (libm::cos(a).abs(), libm::sin(a).abs());
+            let (bw, bh) = (b.size_x * self.scale, b.size_y * self.scale);
+            let (cx, cy) = (self.x(p.x), self.y(p.y));
+            if tw * c + th * s <= bw - 2.0 && tw * s + th * c <= bh - 2.0 {
+                let ctx = &self.ctx;
+                ctx.set_font(&font);
+                ctx.set_text_align("center");
+                ctx.set_stroke_style_str(&css(palette::INK));
+                ctx.set_line_width(3.0);
+                let y = cy + 0.35 * (self.font_px - 1.0);
+                let _ = ctx.stroke_text(&t, cx, y);
+                ctx.set_fill_style_str("#ffffff");
+                let _ = ctx.fill_text(&t, cx, y);
+                taken.push(Boxed { x: cx - w / 2.0, y: cy - h / 2.0, w, h });
+                continue;
+            }
+            let o = bodies[i];
+            let candidates = [
+                (cx - w / 2.0, o.y - h - 1.0),
+                (cx - w / 2.0, o.y + o.h + 1.0),
+                (o.x + o.w + 2.0, cy - h / 2.0),
+                (o.x - w - 2.0, cy - h / 2.0),
+                (o.x + o.w + 2.0, o.y - h - 1.0),
+                (o.x - w - 2.0, o.y - h - 1.0),
+                (o.x + o.w + 2.0, o.y + o.h + 1.0),
+                (o.x - w - 2.0, o.y + o.h + 1.0),
+            ];
+            if let Some(bx) = self.place(&t, &font, &candidates, taken, bodies) {
+                self.label(&t, bx, &font, &css(palette::INK));
+            }
+        }
+    }
+
+    /// A rectangle of `size` (m) at `pose` (centre x, y and angle), filled and outlined.
+    fn rect(&self, pose: (f64, f64, f64), size: (f64, f64), fill: &str) {
         let ((cx, cy, angle), (sx, sy)) = (pose, size);
         let ctx = &self.ctx;
         let (w, h) = (sx * self.scale, sy * self.scale);
@@ -438,63 +683,68 @@ impl JsRenderer {
         let _ = ctx.rotate(-angle);
         ctx.set_fill_style_str(fill);
         ctx.fill_rect(-w / 2.0, -h / 2.0, w, h);
-        ctx.set_stroke_style_str("#1d2330");
+        ctx.set_stroke_style_str(&css(palette::INK));
         ctx.set_line_width(1.5);
         ctx.stroke_rect(-w / 2.0, -h / 2.0, w, h);
-        if let Some(t) = label {
-            let _ = ctx.rotate(angle);
-            let fp = self.font_px - 1.0;
-            self.ctx.set_font(&format!("bold {fp:.0}px system-ui, sans-serif"));
-            // Dark outline, so that the mass reads on any fill.
-            self.ctx.set_stroke_style_str("#1d2330");
-            self.ctx.set_line_width(3.0);
-            self.ctx.set_text_align("center");
-            let _ = self.ctx.stroke_text(t, 0.0, 0.35 * fp);
-            self.text(
-                t,
-                0.0,
-                0.35 * fp,
-                &format!("bold {fp:.0}px system-ui, sans-serif"),
-                "#ffffff",
-                "center",
-            );
-        }
         ctx.restore();
     }
 
-    fn draw_legend(&self, cfg: &TaskConfig, top: f64) {
-        let f = cfg.floor;
-        let mut entries = vec![];
-        let (lo, hi) =
-            if f.mu_below <= f.mu_above { (f.mu_below, f.mu_above) } else { (f.mu_above, f.mu_below) };
-        entries.push((band_colour(lo), format!("mu {lo}{}", if lo < hi { " (slippery)" } else { "" })));
-        if hi != lo {
-            entries.push((band_colour(hi), format!("mu {hi} (rough)")));
+    /// Where each legend entry goes: its x (px) and its row, the rows as wide as the canvas.
+    fn legend_layout(&self, entries: &[LegendEntry]) -> Vec<(f64, f64)> {
+        self.ctx.set_font(&self.font(false));
+        let (mut x, mut row) = (self.pad, 0.0);
+        let mut out = vec![];
+        for e in entries {
+            let w = 34.0 + self.ctx.measure_text(&e.label).map_or(8.0 * e.label.len() as f64, |m| m.width());
+            if x + w > self.size.0 && x > self.pad {
+                x = self.pad;
+                row += 1.0;
+            }
+            out.push((x, row));
+            x += w;
         }
-        let ctx = &self.ctx;
-        let mut x = self.pad;
-        for (c, t) in entries {
-            ctx.set_fill_style_str(&c);
-            ctx.fill_rect(x, top, 16.0, 14.0);
-            ctx.set_stroke_style_str("#555");
-            ctx.set_line_width(1.0);
-            ctx.stroke_rect(x, top, 16.0, 14.0);
-            self.text(&t, x + 22.0, top + 12.0, &self.font(false), "#1d2330", "left");
-            x += 34.0 + ctx.measure_text(&t).map_or(8.0 * t.len() as f64, |m| m.width());
-        }
-        ctx.set_stroke_style_str("#1f5fa8");
-        ctx.set_line_width(3.0);
-        ctx.begin_path();
-        ctx.move_to(x, top + 7.0);
-        ctx.line_to(x + 18.0, top + 7.0);
-        ctx.stroke();
-        ctx.set_stroke_style_str("#b03a2e");
-        ctx.begin_path();
-        ctx.move_to(x + 18.0, top + 7.0);
-        ctx.line_to(x + 36.0, top + 7.0);
-        ctx.stroke();
-        self.text("box path (by band)", x + 42.0, top + 12.0, &self.font(false), "#1d2330", "left");
+        out
     }
+
+    /// The legend drawn on the canvas, in rows from `top`.
+    fn draw_legend(&self, entries: &[LegendEntry], top: f64) {
+        let ctx = &self.ctx;
+        let font = self.font(false);
+        for (e, (x, row)) in entries.iter().zip(self.legend_layout(entries)) {
+            let top = top + row * 1.6 * self.font_px;
+            match e.kind {
+                "fill" => {
+                    ctx.set_fill_style_str(&e.colour);
+                    ctx.fill_rect(x, top, 16.0, 14.0);
+                    ctx.set_stroke_style_str("#555");
+                    ctx.set_line_width(1.0);
+                    ctx.stroke_rect(x, top, 16.0, 14.0);
+                }
+                kind => {
+                    if kind == "dash" {
+                        let _ = ctx.set_line_dash(&js_sys::Array::of2(&4.0.into(), &3.0.into()));
+                    }
+                    ctx.set_stroke_style_str(&e.colour);
+                    ctx.set_line_width(if kind == "faint" { 1.5 } else { 3.0 });
+                    ctx.begin_path();
+                    ctx.move_to(x, top + 7.0);
+                    ctx.line_to(x + 16.0, top + 7.0);
+                    ctx.stroke();
+                    let _ = ctx.set_line_dash(&js_sys::Array::new());
+                }
+            }
+            ctx.set_font(&font);
+            ctx.set_text_align("left");
+            ctx.set_fill_style_str(&css(palette::INK));
+            let _ = ctx.fill_text(&e.label, x + 22.0, top + 12.0);
+        }
+    }
+}
+
+/// The faint colour of other episodes' box paths.
+fn ghost_colour() -> String {
+    let [r, g, b] = palette::GHOST;
+    format!("rgba({r}, {g}, {b}, {})", palette::GHOST_ALPHA)
 }
 
 /// Most ghost paths, and points per path.
