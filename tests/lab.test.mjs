@@ -9,7 +9,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import {
   Catalogue, KEYBOARD, Lab, TASK_LABELS, checkEdits, configurationCount, defaultScene, editOptions, engineFacts,
-  sceneConfig, startProblem, taskOrder,
+  sceneConfig, taskOrder,
 } from '../web/lab.js';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
@@ -217,7 +217,7 @@ test('the goal circle follows a drag, and never leaves a box outside it', () => 
   const why = lab.drag('goal', 0, c0[0] - 1.3, c0[1]);
   assert.match(why, /outside the circle/);
   assert.deepEqual(lab.config().goal.centre, [c0[0] + 0.3, c0[1] + 0.3]);
-  assert.equal(startProblem(lab.config(), frame(lab)), null);
+  assert.equal(lab.startProblem(lab.config()), null);
 });
 
 test('turning the robot turns it in both panes and keeps the dragged start', () => {

@@ -106,24 +106,6 @@ export function sceneConfig(wasm, scene, baseConfigs, startNoise = 0) {
   return cfg;
 }
 
-/** Why a start cannot be played (a box already at the goal: it would "succeed" in one step), or
- * null. `frame` is an env's `frame()`: the robot's and then each box's [x, y, angle]. */
-export function startProblem(cfg, frame) {
-  const box = (i) => [frame[3 + 3 * i], frame[4 + 3 * i]];
-  if (cfg.goal.kind === 'region') {
-    const r = cfg.goal.region;
-    const [x, y] = box(0);
-    if (x >= r.xMin && x <= r.xMax && y >= r.yMin && y <= r.yMax) return 'the box would start inside the goal';
-    return null;
-  }
-  const c = cfg.goal.centre || [cfg.robotStart.x, cfg.robotStart.y];
-  for (let i = 0; i < cfg.boxes.length; i++) {
-    const [x, y] = box(i);
-    if (Math.hypot(x - c[0], y - c[1]) > cfg.goal.radius) return `the ${cfg.boxes[i].mass} kg box would start outside the circle`;
-  }
-  return null;
-}
-
 export function configurationCount(cfg) {
   if (cfg.layout.kind !== 'turned') return 1;
   return (cfg.layout.swap === false ? 1 : 2) * cfg.layout.headings.length;
@@ -248,8 +230,8 @@ export class Lab {
         envs.push(env);
         this.resetEnv(env, cfg);
       }
-      const problem = startProblem(cfg, Array.from(envs[0].frame()));
-      if (problem) throw new Error(`${problem}, and the episode would end at once`);
+      const problem = this.startProblem(cfg);
+      if (problem) throw new Error(problem);
     } catch (e) {
       for (const env of envs) env.free();
       throw e;
@@ -264,6 +246,30 @@ export class Lab {
       p.over = false;
     });
     this.t = 0;
+  }
+
+  /** Why the scene's start cannot be played, or null: a box outside the circle of a mass task
+   * (its task is to push one out; the engine does not check this yet), or, as the engine judges
+   * it, a start from which one step of standing still ends the episode (a box already at the
+   * goal would "succeed" at once). */
+  startProblem(cfg) {
+    const env = new this.wasm.Env(this.scene.task, { ...editOptions(this.scene.edits), config: cfg, cost: 'none' });
+    try {
+      this.resetEnv(env, cfg);
+      if (cfg.goal.kind === 'leave-circle') {
+        const f = Array.from(env.frame());
+        const c = cfg.goal.centre || [cfg.robotStart.x, cfg.robotStart.y];
+        const out = cfg.boxes.findIndex((_, i) => Math.hypot(f[3 + 3 * i] - c[0], f[4 + 3 * i] - c[1]) > cfg.goal.radius);
+        if (out >= 0) return `the ${cfg.boxes[out].mass} kg box would start outside the circle`;
+      }
+      if (!env.step(this.facts.stop).terminated) return null;
+      const s = env.episode().summary;
+      if (!s.success) return 'the episode would end at once';
+      const where = cfg.goal.kind === 'region' ? 'the box would start inside the goal' : `the ${cfg.boxes[s.pushedOut].mass} kg box would start outside the circle`;
+      return `${where}, and the episode would end at once`;
+    } finally {
+      env.free();
+    }
   }
 
   /** The action a pane takes now (`keyAction` for the keyboard), and the policy's
