@@ -1,9 +1,22 @@
 # Shared install steps of run.sh and test.sh (sourced). Each step is skipped when already done,
-# so a second run starts in seconds.
+# so a second run starts in seconds. System packages come from Debian's apt-get (as root, or
+# through sudo); elsewhere each step says what to install by hand.
+
+# Runs a command as root: directly when root already, else through sudo.
+as_root() {
+    if [ "$(id -u)" -eq 0 ]; then
+        "$@"
+    elif command -v sudo >/dev/null 2>&1; then
+        sudo "$@"
+    else
+        echo "needs root (or sudo) for: $*" >&2
+        return 1
+    fi
+}
 
 setup_rust() {
     if ! command -v cargo >/dev/null 2>&1; then
-        echo "cargo is missing: install Rust with rustup first" >&2
+        echo "cargo is missing: install Rust with rustup (https://rustup.rs) first" >&2
         exit 1
     fi
     if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
@@ -41,16 +54,23 @@ build_pkg() {
 }
 
 setup_chromium() {
-    if [ ! -x /usr/bin/chromium ]; then
-        echo "== installing Debian's chromium"
-        apt-get update
-        DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium
+    local chromium="${CHROMIUM:-/usr/bin/chromium}"
+    if [ -x "$chromium" ]; then
+        return
     fi
+    if [ -n "${CHROMIUM:-}" ] || ! command -v apt-get >/dev/null 2>&1; then
+        echo "Chromium is missing at $chromium: install Chromium (or Chrome) by hand and point" >&2
+        echo "CHROMIUM at its binary; the browser tests drive it headless with playwright-core" >&2
+        exit 1
+    fi
+    echo "== installing Debian's chromium"
+    as_root apt-get update
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium
 }
 
 setup_node_packages() {
     if ! command -v node >/dev/null 2>&1; then
-        echo "node is missing" >&2
+        echo "node is missing: install Node.js 20 or newer with npm (Debian: apt-get install nodejs npm)" >&2
         exit 1
     fi
     if [ ! -d tests/node_modules/playwright-core ] || [ tests/package-lock.json -nt tests/node_modules/.package-lock.json ]; then

@@ -11,10 +11,13 @@ import { mkdtempSync, readFileSync, rmSync, writeFileSync, existsSync } from 'no
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { prerequisite } from './prerequisite.mjs';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const PKG = path.join(ROOT, 'pkg');
-const TSC = path.join(ROOT, 'tests', 'node_modules', 'typescript', 'bin', 'tsc');
+// PUSHWORK_TSC: another tsc (prerequisite.test.mjs points it at nothing to hide TypeScript).
+const TSC = process.env.PUSHWORK_TSC || path.join(ROOT, 'tests', 'node_modules', 'typescript', 'bin', 'tsc');
+const typescript = prerequisite(existsSync(TSC), `TypeScript's tsc (${TSC})`, 'run `npm ci` in tests/ (./test.sh does)');
 let tmp;
 let app;
 let packed;
@@ -86,7 +89,8 @@ console.log(JSON.stringify(out));
   assert.ok(out.episodes.some((e) => e.success), 'some shipped policy succeeds from seed 1');
 });
 
-test('the TypeScript types match the objects the module returns (tsc --strict)', { skip: !existsSync(TSC) && 'typescript not installed' }, () => {
+test('the TypeScript types match the objects the module returns (tsc --strict)', { skip: typescript.skip }, () => {
+  typescript.check();
   // Real objects, written as typed literals.
   writeFileSync(path.join(app, 'samples.mjs'), `
 import { Env, Policy, Trainer, evaluatePolicy, constants, loadPolicy, policyIndex } from 'pushwork/node';

@@ -11,9 +11,7 @@ import time
 
 import pytest
 
-ray = pytest.importorskip("ray")
-
-import pushwork.grid as grid  # noqa: E402
+import pushwork.grid as grid
 
 # Compared files: every policy and result file, and the tables (report.md states wall times).
 COMPARED = ("runs/*.json", "summary.csv", "curves.csv")
@@ -29,7 +27,7 @@ def outputs(d):
 
 
 @pytest.fixture(scope="module")
-def ray_cluster():
+def ray_cluster(ray):
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     yield
