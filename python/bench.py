@@ -8,6 +8,11 @@ One core: the process is pinned to CPU 0 and the vector env steps in the calling
 released). Both cores: pinned to CPUs 0 and 1, `threads=2` (a Rust pool steps half the envs
 each). The native figure runs `pushwork bench` pinned to CPU 0 (target/release/pushwork, or
 $PUSHWORK_BIN).
+
+The peer, gym-pusht (the PushT task of Diffusion Policy on pymunk, `pip install gym-pusht`), is
+measured in the same run on one core when it is installed (`gym_pusht/PushT-v0`, state
+observations, random actions). When it is not, the figure printed beside ours is
+GYM_PUSHT_REFERENCE, a dated measurement of this script on another run, and it says so.
 """
 
 from __future__ import annotations
@@ -25,6 +30,13 @@ import numpy as np
 import pushwork
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+# gym-pusht's env steps per second when it is not installed here: this script with gym-pusht 0.1.8
+# (pymunk 6.11) installed, one core of a 2-core x86-64 machine (docs/python.md, "Speed").
+GYM_PUSHT_REFERENCE = {
+    "steps_per_second": 782.0,
+    "measured": "2026-12-16 22:28 UTC, load average 7.5, gym-pusht 0.1.8, one core of a 2-core x86-64 machine",
+}
 
 
 def pin(cpus):
@@ -80,6 +92,29 @@ def sync_vector(task, n, steps, seed=0):
     return steps * n / (time.perf_counter() - t)
 
 
+def gym_pusht(steps, seed=0):
+    """gym-pusht's env steps per second (one env, random actions, best of 3), None if not installed."""
+    try:
+        import gym_pusht  # noqa: F401 - registers gym_pusht/PushT-v0
+        import gymnasium as gym
+    except ImportError:
+        return None
+    env = gym.make("gym_pusht/PushT-v0", obs_type="state")
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+    best = 0.0
+    for _ in range(3):
+        t = time.perf_counter()
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+        best = max(best, steps / (time.perf_counter() - t))
+    env.close()
+    return best
+
+
 def native(task, steps):
     exe = os.environ.get("PUSHWORK_BIN") or str(ROOT / "target" / "release" / "pushwork")
     if not os.path.exists(exe):
@@ -104,6 +139,7 @@ def main(argv=None):
     cpus = os.cpu_count() or 1
     r = {"task": task, "num_envs": n, "cpus": cpus, "load_average": os.getloadavg()[0]}
     pin({0})
+    r["gym_pusht"] = gym_pusht(max(steps // 3, 300))
     r["one_core_gym_api"] = gym_api(task, n, 1, steps)
     r["one_core_raw"] = raw(task, n, 1, steps)
     r["sync_vector_env_one_core"] = sync_vector(task, n, max(steps // 10, 50))
@@ -115,7 +151,8 @@ def main(argv=None):
     if r["native_one_core"]:
         r["ratio_gym_api_to_native"] = r["one_core_gym_api"] / r["native_one_core"]
         r["ratio_raw_to_native"] = r["one_core_raw"] / r["native_one_core"]
-    r["gym_pusht_reference"] = 1700.0  # FACTS.md: gym-pusht (pymunk) on this machine
+    if r["gym_pusht"] is None:
+        r["gym_pusht_reference"] = GYM_PUSHT_REFERENCE
     if args.json:
         print(json.dumps(r))
         return
@@ -130,8 +167,14 @@ def main(argv=None):
         print(f"  native env (pushwork bench):    {r['native_one_core']:>9,.0f} env steps/s")
         print(f"  Python / native, one core:      {r['ratio_gym_api_to_native']:.2f} (Gymnasium step), "
               f"{r['ratio_raw_to_native']:.2f} (step_random)")
-    print(f"  x gym-pusht (1,700 steps/s):    {r['one_core_gym_api'] / 1700:.1f} one core"
-          + (f", {r['two_cores_gym_api'] / 1700:.1f} two cores" if "two_cores_gym_api" in r else ""))
+    if r["gym_pusht"] is not None:
+        peer, label = r["gym_pusht"], "this run"
+    else:
+        peer = GYM_PUSHT_REFERENCE["steps_per_second"]
+        label = f"not installed: a reference, {GYM_PUSHT_REFERENCE['measured']}"
+    print(f"  gym-pusht, one core:            {peer:>9,.0f} env steps/s ({label})")
+    print(f"  x gym-pusht:                    {r['one_core_gym_api'] / peer:.1f} one core"
+          + (f", {r['two_cores_gym_api'] / peer:.1f} two cores" if "two_cores_gym_api" in r else ""))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-# `python3 scripts/min_energy.py`: the least pushing energy of the friction task, quoted in the README
-# (Results). Dijkstra on a 1 cm grid with moves of up to 3 cells each way (32 directions), so within a
-# little of the continuous minimum; mu_bar matches Floor::mean_mu for an unturned box.
+# `python3 scripts/min_energy.py`: the least pushing energy of the friction task, quoted in
+# docs/results.md (the paper's grid, energy budgets). Dijkstra on a 1 cm grid with moves of up to
+# 3 cells each way (32 directions), so within a little of the continuous minimum; mu_bar matches
+# Floor::mean_mu for an unturned box.
 # Minimum pushing energy E = integral of mu_bar(y) m g ds over box-centre paths from (-1.2,-0.4) to the
 # goal region (x > 1.2, y > 0.4), pure translation, mu_bar = footprint-averaged mu (two bands at y = 0).
 import heapq, math

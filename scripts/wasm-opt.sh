@@ -3,7 +3,8 @@
 #   optimise_wasm pkg/pushwork_bg.wasm
 #
 # Uses npm's binaryen (tests/node_modules/binaryen, pinned in tests/package-lock.json; it runs in
-# Node), never Debian's: its wasm-opt 108 produces a module that fails to load (FACTS). The output
+# Node), never Debian's: its wasm-opt 108 produces a module that fails to load in Node 20
+# (`WebAssembly.Table.set(): Argument 1 is invalid`). The output
 # is cached in target/wasm-opt-cache/ under the sha256 of the input module, the flags and the
 # binaryen version, so that rebuilding unchanged code skips the minutes wasm-opt takes. The result
 # is validated by Node's WebAssembly before it replaces the input.

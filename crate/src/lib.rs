@@ -2,8 +2,9 @@
 //! Physics-Inspired Risk Awareness": a two-wheeled robot pushes boxes across a floor with a
 //! friction field and pays for the physical work it spends.
 //!
-//! The crate is layered; each layer imports only from the layers above it in this list (a test,
-//! `tests/layers.rs`, fails on an import that breaks the order or closes a circle):
+//! The crate is layered, lowest first: each layer imports only from itself and the layers listed
+//! before it (a test, `tests/layers.rs`, fails on an import that breaks the order or closes a
+//! circle):
 //! * [`error`]: the one error type;
 //! * [`math`]: the vector type, the seeded generator, range checks;
 //! * [`palette`]: the scene's colours, shared by every renderer;

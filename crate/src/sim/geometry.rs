@@ -306,7 +306,8 @@ mod tests {
         s * hx * hy
     }
 
-    /// FACTS' half-width form.
+    /// The same integral in half-widths a = X/2, b = Y/2 and d = sqrt(a^2 + b^2), summed over the
+    /// four quarter rectangles: 4 [2 a b d + a^3 ln((b + d)/a) + b^3 ln((a + d)/b)] / 6.
     fn half_width_form(x: f64, y: f64) -> f64 {
         let (a, b) = (x / 2.0, y / 2.0);
         let d = libm::sqrt(a * a + b * b);
@@ -316,11 +317,13 @@ mod tests {
 
     #[test]
     fn lever_integral_matches_check_values_quadrature_and_the_polygon_form() {
-        // FACTS: I / s^2 = 0.3826 s for a square.
+        // A square of side s: I / s^2 = s (sqrt 2 + ln(1 + sqrt 2)) / 6 = 0.3826 s, its mean distance
+        // from the centre.
         for s in [0.1, 0.4529, 1.0, 2.0] {
             assert!((lever_integral(s, s) / (s * s * s) - 0.3826).abs() < 5e-5);
         }
-        // FACTS gives 0.035545; the exact value is 0.0355426 (they agree to 4 significant figures).
+        // The friction task's 0.4529 m box: 0.4529^3 x 0.382598 = 0.0355426 m^3; the mass task's
+        // 0.453 x 0.967 m box: 0.1237 m^3, a mean lever arm of 0.2824 m.
         assert!((lever_integral(0.4529, 0.4529) - 0.035545).abs() < 5e-6);
         assert!((lever_integral(0.453, 0.967) - 0.1237).abs() < 5e-5);
         assert!((lever_integral(0.453, 0.967) / (0.453 * 0.967) - 0.2824).abs() < 5e-5);

@@ -206,7 +206,9 @@ pub const TASK_VERSION: u32 = 1;
 pub const ROOM: Rect = Rect { x_min: -3.418, x_max: 3.533, y_min: -2.803, y_max: 2.722 };
 
 impl TaskConfig {
-    /// Variable friction pushing, with every default of FACTS.
+    /// Variable friction pushing, the paper's first task, with the values of its code
+    /// (openvrooms: the task yaml and `relocate_env.py`): room, bands, box, starts, goal, reward,
+    /// collisions and 400 steps of 0.1 s.
     pub fn friction() -> Self {
         Self {
             name: "friction".into(),
@@ -240,7 +242,9 @@ impl TaskConfig {
         }
     }
 
-    /// Variable mass pushing, with every default of FACTS: the 8 configurations.
+    /// Variable mass pushing, the paper's second task, with the values of openvrooms: two boxes of
+    /// 10 and 50 kg, the layout turned to 4 robot headings with the boxes swapped or not (8
+    /// configurations).
     pub fn mass() -> Self {
         let b =
             |mass, y| BoxSpec { mass, size_x: 0.453, size_y: 0.967, start: Pose { x: 0.7, y, angle: 0.0 } };

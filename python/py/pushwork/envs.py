@@ -21,7 +21,7 @@ RESET_OPTIONS = ("task", "config", "edits", "cost", "configuration")
 
 
 def observation_space(size: int) -> spaces.Box:
-    """`[x, y, cos, sin]` per body (robot first): positions within +-16 m, cos and sin in [-1, 1]."""
+    """The observation space of `size` values (see `PushEnv`, "Observation Space")."""
     low = np.tile(np.array([-POSITION_BOUND, -POSITION_BOUND, -1.0, -1.0], dtype=np.float32), size // 4)
     return spaces.Box(low=low, high=-low, dtype=np.float32)
 
@@ -49,22 +49,95 @@ def check_seed(seed: Any) -> Optional[int]:
 
 
 class PushEnv(gym.Env):
-    """One env of a pushwork task.
+    """One env of a pushwork task: a two-wheeled Fetch base (a disc of radius 0.25 m) pushes boxes
+    in a walled 6.95 x 5.53 m room (OpenRooms scene0420_01), as in Song et al., *Learning to
+    Rearrange with Physics-Inspired Risk Awareness* (arXiv 2206.12784) and its code, openvrooms.
+    Registered as `pushwork/Friction-v1` (task `friction`) and `pushwork/Mass-v1` (task `mass`).
 
-    Args:
-        task: a named task (`friction`, `mass`, `mass-near`), used when `config` is None.
-        cost: the cost variant (`none`, `pushing-running`, `pushing-fixed`, `robot-running`,
-            `exact-running`).
-        config: a full task config (dict or JSON text; see `pushwork.task_config`).
-        edits: changes to the task (`mu_below`, `mu_above`, `masses`, `start_noise`, `drive`,
-            `observation`).
-        render_mode: None or "rgb_array".
-        render_size: `(width, height)` of rendered frames in pixels.
+    ## Description
 
-    `reset(seed=..., options=...)` takes the same `task`, `config`, `edits` and `cost` (a new
-    task or cost restarts the cost normaliser) and `configuration` (a numbered start of the mass
-    task's layout). `info` of a step carries every energy (J), `cost` (c(t), Safety-Gymnasium's
-    convention), the reward case and the collision count.
+    * `friction`: one 10 kg box (0.4529 m square) on a floor of two bands, mu 0.2 for y < 0 and
+      mu 0.8 above; the goal region (box centre x > 1.2 m, y > 0.4 m) lies on the rough band, so
+      a robot that counts energy keeps the box on the slippery band and crosses late.
+    * `mass`: two boxes of 10 kg and 50 kg (0.453 x 0.967 m) at (0.7, +-0.7) m on a uniform
+      mu 0.5; the task is to push exactly one of them out of the 1.5 m circle around the robot's
+      start. `mass-near` puts the 50 kg box 0.9 m ahead and the 10 kg one 0.9 m to the left.
+
+    ## Action Space
+
+    `Discrete(4)`, one action every 0.1 s (10 physics substeps):
+
+    | action | wheel speeds |
+    |---|---|
+    | 0 | forward, both wheels at v |
+    | 1 | turn left in place, (-v/2, +v/2) |
+    | 2 | turn right in place, (+v/2, -v/2) |
+    | 3 | stop |
+
+    v is half of Fetch's wheel limit (17.4 rad/s, 0.0613 m wheels: about 0.53 m/s forward); the
+    wheels' torque and power limits (8.85 N m, 120 W per wheel) hold under load. Any other value
+    raises `PushworkError`; a float or a string raises `TypeError`.
+
+    ## Observation Space
+
+    `Box(float32)` of 4 values per body, the robot first, then each box:
+    `[x, y, cos(angle), sin(angle)]`, positions within +-16 m (`POSITION_BOUND`), cos and sin in
+    [-1, 1]: 8 values for `friction`, 12 for `mass`. The default frame is the world's (the
+    paper's: poses only, no velocities, masses or friction). `edits={"observation": "robot"}`
+    gives the robot's own frame instead: the start point and each box centre in the robot's frame,
+    and the angles relative to the robot's heading, so that the turned configurations of a layout
+    look alike.
+
+    ## Rewards
+
+    * `friction` (the paper's first equation): +10 on success; -10 on a collision step (the robot
+      or a box touches a wall, an obstacle or another box, as in openvrooms); `-0.5 c(t)` on a
+      step that pushes the box (it moves at least 5 mm); -1 on any other step.
+    * `mass` (the second equation): `100 (1 - c(tau))` on success; -10 on a collision step; 0
+      otherwise.
+
+    `c(t)` is the step's physical energy normalised to [0, 1] by the bounds seen so far, `c(tau)`
+    the episode's over the successful episodes so far; `cost` picks the energy: `pushing-running`
+    (the paper's pushing energy, running bounds), `pushing-fixed`, `robot-running` (the wheels'
+    work), `exact-running` (the exact friction work), or `none` (c = 1 per step, 0 per episode).
+
+    ## Starting State
+
+    `friction`: the robot at (-1.8, -0.4) m heading +x, the box at (-1.2, -0.4). `mass`: the robot
+    at the origin; the scene is turned to one of 4 robot headings, with the boxes swapped or not
+    (8 configurations), drawn from the seed unless `reset(options={"configuration": k})` names one.
+    `edits={"start_noise": s}` jitters the starts by up to s (m and rad; default 0).
+
+    ## Episode End
+
+    * Termination: success (`friction`: the box centre in the goal region; `mass`: exactly one
+      box centre outside the circle), or more than 100 collision steps.
+    * Truncation: 400 steps (40 s), the task's `max_steps`.
+
+    ## Info
+
+    Every step's `info` carries `cost` (c(t), Safety-Gymnasium's key), every energy in joules
+    (`pushing_energy`, `exact_work`, `robot_energy`), `episode_cost` (c(tau) on a successful
+    mass step), the reward `case` and the collision count. `summary()` is the episode so far.
+
+    ## Arguments
+
+    * `task`: a named task (`friction`, `mass`, `mass-near`), used when `config` is None.
+    * `cost`: the cost variant (`none`, `pushing-running`, `pushing-fixed`, `robot-running`,
+      `exact-running`).
+    * `config`: a full task config (dict or JSON text; `pushwork.task_config("mass")` gives the
+      default to edit).
+    * `edits`: changes to the task (`mu_below`, `mu_above`, `masses`, `start_noise`, `drive`,
+      `observation`).
+    * `render_mode`: None or "rgb_array"; `render_size`: `(width, height)` of frames in pixels.
+
+    `reset(seed=..., options=...)` takes the same `task`, `config`, `edits` and `cost` (a new task
+    or cost restarts the cost normaliser) and `configuration`.
+
+    ## Version History
+
+    * v1: box-floor friction inside the contact solve (the crate's `TASK_VERSION` 1, pushwork
+      0.2.0).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}

@@ -209,8 +209,11 @@ pub fn bench(
     Ok(())
 }
 
-/// CleanRL's ppo.py on CartPole-v1 on one core of this machine (FACTS): about 5,000 steps/s.
-const CLEANRL_CARTPOLE_STEPS_PER_SECOND: f64 = 5000.0;
+/// A dated reference, not measured by this command (it runs no Python): CleanRL's `ppo.py`
+/// (`--env-id CartPole-v1`, PyTorch on one thread) ran at about 5,000 env steps/s on a 2-core
+/// x86-64 machine in December 2026. The bench prints it beside our CartPole figure, labelled so.
+const CLEANRL_CARTPOLE_REFERENCE: f64 = 5000.0;
+const CLEANRL_CARTPOLE_REFERENCE_WHEN: &str = "CleanRL ppo.py, PyTorch 1 thread, 2-core x86-64, 2026-12";
 
 /// PPO figures: collection and update throughput on the friction task (one thread), CartPole
 /// solved from scratch on the full 200k budget over three seeds, and single-observation inference.
@@ -228,7 +231,10 @@ fn bench_ppo(seed: u64, as_json: bool) -> Result<serde_json::Value, pushwork::Er
         "friction_training_steps_per_second": overall,
         "inference_us": infer_us,
         "cartpole": cartpole,
-        "cleanrl_cartpole_steps_per_second": CLEANRL_CARTPOLE_STEPS_PER_SECOND,
+        "cleanrl_cartpole_reference": {
+            "steps_per_second": CLEANRL_CARTPOLE_REFERENCE,
+            "measured": CLEANRL_CARTPOLE_REFERENCE_WHEN,
+        },
     }))
 }
 
@@ -301,7 +307,8 @@ fn bench_cartpole(s: u64, as_json: bool) -> Result<serde_json::Value, pushwork::
     let n = returns.len();
     let last20 = returns[n.saturating_sub(20)..].iter().sum::<f64>() / 20f64.min(n as f64).max(1.0);
     if !as_json {
-        println!("cartpole seed {s}: mean of the last 20 episodes {last20:.1}, reached 475 at {solved:?} steps, {:.0} steps/s (x{:.1} CleanRL's {CLEANRL_CARTPOLE_STEPS_PER_SECOND})", 200_000.0 / secs, 200_000.0 / secs / CLEANRL_CARTPOLE_STEPS_PER_SECOND);
+        let sps = 200_000.0 / secs;
+        println!("cartpole seed {s}: mean of the last 20 episodes {last20:.1}, reached 475 at {solved:?} steps, {sps:.0} steps/s (x{:.1} the dated reference of {CLEANRL_CARTPOLE_REFERENCE} steps/s, not this run: {CLEANRL_CARTPOLE_REFERENCE_WHEN})", sps / CLEANRL_CARTPOLE_REFERENCE);
     }
     Ok(json!({ "seed": s, "solved_at": solved, "last20": last20, "steps_per_second": 200_000.0 / secs }))
 }
