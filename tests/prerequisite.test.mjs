@@ -22,8 +22,9 @@ function runHidden(noSkip) {
 test('hidden TypeScript: skipped when run alone, with what to install', () => {
   const { status, out } = runHidden(false);
   assert.equal(status, 0, out);
-  assert.match(out, /# skip 1/, out);
-  assert.match(out, /TypeScript's tsc .* is missing: run `npm ci` in tests\//, out);
+  // The other tests of the file skip too, by the name pattern.
+  assert.match(out, /^ok \d+ - the TypeScript types .* # SKIP TypeScript's tsc .* is missing: run `npm ci` in tests\//m, out);
+  assert.match(out, /# fail 0/, out);
 });
 
 test('hidden TypeScript: a failure under PUSHWORK_NO_SKIP=1, with what to install', () => {
