@@ -17,13 +17,14 @@
 //!   piece's first moment.
 //!
 //! No quadrature is involved: the result is exact to floating point (tests compare it with brute
-//! force quadrature). All maths here is f64 and uses `libm`, so that results are bit-identical on
+//! force quadrature). All maths here is f64, its transcendental functions from `libm` and its
+//! square roots `f64::sqrt` (correctly rounded by IEEE 754), so that results are bit-identical on
 //! every platform.
 
 use serde::{Deserialize, Serialize};
 
 use crate::math::DVec2;
-use crate::sim::geometry::{lever_integral, Footprint, Polygon};
+use crate::sim::geometry::{lever_integral, norm, Footprint, Polygon};
 
 /// The friction field: two bands meeting at the line y = `split_y` (a uniform floor has the same
 /// mu on both sides).
@@ -67,7 +68,11 @@ impl Floor {
     /// The pieces of a footprint, one per band it touches, with their mu. The polygons are
     /// given relative to the footprint's centre (world orientation).
     pub fn pieces(&self, fp: &Footprint) -> Pieces {
-        let corners = fp.corners_rel();
+        self.pieces_of(fp, fp.corners_rel())
+    }
+
+    /// [`Floor::pieces`] of a footprint whose corners (relative to its centre) are known.
+    fn pieces_of(&self, fp: &Footprint, corners: [DVec2; 4]) -> Pieces {
         let mut out = Pieces::default();
         if self.mu_below == self.mu_above {
             out.push(Polygon::from_slice(&corners), self.mu_below);
@@ -146,8 +151,8 @@ pub fn friction_wrench(floor: &Floor, fp: &Footprint, pressure: f64, v: DVec2, w
 }
 
 fn wrench_of_pieces(pieces: &Pieces, fp: &Footprint, pressure: f64, v: DVec2, w: f64) -> Wrench {
-    let speed = v.length();
-    let reach = libm::sqrt(fp.half_x * fp.half_x + fp.half_y * fp.half_y);
+    let speed = norm(v);
+    let reach = (fp.half_x * fp.half_x + fp.half_y * fp.half_y).sqrt();
     if speed == 0.0 && w == 0.0 {
         return Wrench::default();
     }
@@ -199,6 +204,36 @@ fn far_wrench(pieces: &Pieces, pressure: f64, v: DVec2, w: f64, speed: f64) -> W
     out
 }
 
+/// A box's constants in the implicit friction step, computed once per box: its mass and moment
+/// of inertia, their square roots (the scales of the mass-scaled coordinates) and the lever
+/// integral of its footprint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxInertia {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Moment of inertia about the centre (kg m^2).
+    pub inertia: f64,
+    /// sqrt(mass).
+    pub sqrt_mass: f64,
+    /// sqrt(inertia).
+    pub sqrt_inertia: f64,
+    /// `I(X, Y)` of the footprint ([`lever_integral`]).
+    lever: f64,
+}
+
+impl BoxInertia {
+    /// The constants of a box of `mass` and `inertia` with half-extents `half_x` x `half_y`.
+    pub fn new(mass: f64, inertia: f64, half_x: f64, half_y: f64) -> Self {
+        Self {
+            mass,
+            inertia,
+            sqrt_mass: mass.sqrt(),
+            sqrt_inertia: inertia.sqrt(),
+            lever: lever_integral(2.0 * half_x, 2.0 * half_y),
+        }
+    }
+}
+
 /// The outcome of one implicit friction step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Projected {
@@ -228,12 +263,26 @@ pub fn project_velocity(
     w0: f64,
     dt: f64,
 ) -> Projected {
+    project_box_velocity(floor, fp, &BoxInertia::new(mass, inertia, fp.half_x, fp.half_y), v0, w0, dt)
+}
+
+/// [`project_velocity`] for a box whose constants are computed already (the world's boxes).
+pub fn project_box_velocity(
+    floor: &Floor,
+    fp: &Footprint,
+    body: &BoxInertia,
+    v0: DVec2,
+    w0: f64,
+    dt: f64,
+) -> Projected {
     if v0 == DVec2::ZERO && w0 == 0.0 {
         return Projected::default();
     }
+    let mass = body.mass;
     let pressure = mass * GRAVITY / fp.area();
-    let pieces = floor.pieces(fp);
-    let (sm, sj) = (libm::sqrt(mass), libm::sqrt(inertia));
+    let (bs, bc) = (libm::sin(fp.angle), libm::cos(fp.angle));
+    let pieces = floor.pieces_of(fp, fp.corners_rel_with(bs, bc));
+    let (sm, sj) = (body.sqrt_mass, body.sqrt_inertia);
     let z0 = [v0.x * sm, v0.y * sm, w0 * sj];
     let mut iterations = 0u32;
     // Support point of K in the direction z (an impulse, in scaled coordinates).
@@ -246,13 +295,12 @@ pub fn project_velocity(
     let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     // K is symmetric and convex, so it holds the octahedron spanned by the support points of the
     // three pure motions (slide along the box's x and y axes, spin). Inside it: certainly static.
-    let (bs, bc) = (libm::sin(fp.angle), libm::cos(fp.angle));
     let pure = [[bc * sm, bs * sm, 0.0], [-bs * sm, bc * sm, 0.0], [0.0, 0.0, sj]];
     let hull: [[f64; 3]; 3] = match pieces.iter().next() {
         // On one band the support points are closed forms: mu m g along the slide, mu p I spin.
         Some((_, mu)) if pieces.n == 1 => {
             let a = mu * GRAVITY * dt * sm;
-            let b = mu * pressure * lever_integral(2.0 * fp.half_x, 2.0 * fp.half_y) * dt / sj;
+            let b = mu * pressure * body.lever * dt / sj;
             [[bc * a, bs * a, 0.0], [-bs * a, bc * a, 0.0], [0.0, 0.0, b]]
         }
         _ => [support(pure[0]), support(pure[1]), support(pure[2])],
@@ -307,7 +355,7 @@ fn newton_projection(
 ) -> Option<[f64; 3]> {
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let norm = |a: [f64; 3]| {
-        let l = libm::sqrt(dot(a, a));
+        let l = dot(a, a).sqrt();
         [a[0] / l, a[1] / l, a[2] / l]
     };
     let cross = |a: [f64; 3], b: [f64; 3]| {
@@ -338,7 +386,7 @@ fn newton_projection(
             return None;
         }
         let mut delta = [(c * gt[0] - b * gt[1]) / det, (a * gt[1] - b * gt[0]) / det];
-        let len = libm::sqrt(delta[0] * delta[0] + delta[1] * delta[1]);
+        let len = (delta[0] * delta[0] + delta[1] * delta[1]).sqrt();
         if len > 0.5 {
             delta = [delta[0] * 0.5 / len, delta[1] * 0.5 / len];
         }

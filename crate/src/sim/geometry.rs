@@ -61,6 +61,14 @@ pub fn lever_integral(x: f64, y: f64) -> f64 {
         - y * y * y / 12.0 * (-c / (s * s) + libm::log(libm::fabs(libm::tan(p / 2.0))))
 }
 
+/// |v|. The square root is `f64::sqrt`, IEEE 754's correctly rounded squareRoot (the same bits on
+/// every platform, one instruction natively and in wasm); glam's `length` and `libm::sqrt` give the
+/// same bits, but in wasm libm's is a software routine (it uses wasm's `f64.sqrt` only with nightly
+/// intrinsics), which made a tenth of the module's time in the physics (docs/benchmarks.md).
+pub fn norm(v: DVec2) -> f64 {
+    v.dot(v).sqrt()
+}
+
 /// A rectangular footprint on the floor: centre, orientation and half-extents.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Footprint {
@@ -77,7 +85,11 @@ pub struct Footprint {
 impl Footprint {
     /// The four corners relative to the centre, counter-clockwise.
     pub fn corners_rel(&self) -> [DVec2; 4] {
-        let (s, c) = (libm::sin(self.angle), libm::cos(self.angle));
+        self.corners_rel_with(libm::sin(self.angle), libm::cos(self.angle))
+    }
+
+    /// [`Footprint::corners_rel`] given the sine and cosine of its angle.
+    pub fn corners_rel_with(&self, s: f64, c: f64) -> [DVec2; 4] {
         let (a, b) = (self.half_x, self.half_y);
         [
             DVec2::new(-a, -b).rotate(DVec2::new(c, s)),
@@ -192,11 +204,18 @@ impl Polygon {
     pub fn phi_and_grad(&self, c: DVec2) -> (f64, DVec2) {
         let mut phi = 0.0;
         let mut grad = DVec2::ZERO;
+        // Each vertex relative to c and its distance, once: every vertex ends two edges.
+        let mut rel = [DVec2::ZERO; MAX_VERTS];
+        let mut dist = [0.0; MAX_VERTS];
         for i in 0..self.n {
-            let p = self.v[i] - c;
-            let q = self.v[(i + 1) % self.n] - c;
+            rel[i] = self.v[i] - c;
+            dist[i] = norm(rel[i]);
+        }
+        for i in 0..self.n {
+            let j = (i + 1) % self.n;
+            let (p, q) = (rel[i], rel[j]);
             let e = q - p;
-            let len = e.length();
+            let len = norm(e);
             if len == 0.0 {
                 continue;
             }
@@ -209,7 +228,7 @@ impl Polygon {
                 continue;
             }
             let (t1, t2) = (p.dot(d), q.dot(d));
-            let (lp, lq) = (p.length(), q.length());
+            let (lp, lq) = (dist[i], dist[j]);
             let dasinh = asinh_difference(t1, lp, t2, lq, ah);
             phi += h / 6.0 * (t2 * lq - t1 * lp + h * h * dasinh);
             grad += (n * (h * dasinh) + d * (lq - lp)) * (h / 2.0);
@@ -291,6 +310,18 @@ pub fn overlaps(a: &Shape2, b: &Shape2) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn norm_is_glams_length_bit_for_bit() {
+        // f64::sqrt and libm's sqrt are both correctly rounded, so the same bits.
+        let mut seed = 0x9e37_79b9_u64;
+        for _ in 0..100_000 {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let (a, b) = ((seed >> 11) as f64 / (1u64 << 53) as f64, (seed & 0xffff) as f64 / 7.0);
+            let v = DVec2::new((a - 0.5) * 10f64.powi((seed % 13) as i32 - 6), b - 4000.0);
+            assert_eq!(norm(v).to_bits(), v.length().to_bits(), "{v:?}");
+        }
+    }
 
     /// Midpoint quadrature of |r| over the rectangle.
     fn quad(x: f64, y: f64, n: usize) -> f64 {

@@ -138,6 +138,8 @@ struct BoxBody {
     collider: ColliderHandle,
     mass: f64,
     inertia: f64,
+    /// Its constants in the friction step (square roots of mass and inertia, lever integral).
+    props: friction::BoxInertia,
     half_x: f64,
     half_y: f64,
     grip: Grip,
@@ -152,13 +154,13 @@ struct BoxBody {
 impl BoxBody {
     /// Mass-scaled coordinates of a velocity.
     fn scaled(&self, v: DVec2, w: f64) -> [f64; 3] {
-        let (sm, sj) = (libm::sqrt(self.mass), libm::sqrt(self.inertia));
+        let (sm, sj) = (self.props.sqrt_mass, self.props.sqrt_inertia);
         [v.x * sm, v.y * sm, w * sj]
     }
 
     /// The velocity of mass-scaled coordinates.
     fn unscaled(&self, z: [f64; 3]) -> (DVec2, f64) {
-        let (sm, sj) = (libm::sqrt(self.mass), libm::sqrt(self.inertia));
+        let (sm, sj) = (self.props.sqrt_mass, self.props.sqrt_inertia);
         (DVec2::new(z[0] / sm, z[1] / sm), z[2] / sj)
     }
 
@@ -179,7 +181,9 @@ impl BoxBody {
 }
 
 fn norm3(z: [f64; 3]) -> f64 {
-    libm::sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2])
+    // f64::sqrt: correctly rounded (IEEE 754), so the same bits natively and in wasm (see
+    // geometry::norm).
+    (z[0] * z[0] + z[1] * z[1] + z[2] * z[2]).sqrt()
 }
 
 /// What the drive did at the start of a substep: the robot's heading, its forward and turning
@@ -359,6 +363,7 @@ impl World {
                 collider,
                 mass: b.mass,
                 inertia,
+                props: friction::BoxInertia::new(b.mass, inertia, 0.5 * b.size_x, 0.5 * b.size_y),
                 half_x: 0.5 * b.size_x,
                 half_y: 0.5 * b.size_y,
                 grip: Grip::Held,
@@ -665,7 +670,7 @@ impl World {
                 // The impulse the heavy box received, as the velocity it gives the real box.
                 let k = HELD_MASS_FACTOR;
                 let fp = footprint_of(b, bx);
-                let p = friction::project_velocity(&self.floor, &fp, bx.mass, bx.inertia, v * k, w * k, dt);
+                let p = friction::project_box_velocity(&self.floor, &fp, &bx.props, v * k, w * k, dt);
                 let grip = if p.v == DVec2::ZERO && p.w == 0.0 { Grip::Held } else { bx.grip_of(p.v, p.w) };
                 (Outcome::Held, grip, p.iterations)
             }
@@ -763,7 +768,7 @@ fn settle_free(floor: &Floor, bx: &mut BoxBody, b: &mut RigidBody, s: &Saved, dt
     let (v0, w0) = (vec2(s.linvel), s.angvel as f64);
     let (vc, wc) = (v0 + bx.user_force * (dt / bx.mass), w0);
     let fp = footprint_at(&s.pose, bx);
-    let p = friction::project_velocity(floor, &fp, bx.mass, bx.inertia, vc, wc, dt);
+    let p = friction::project_box_velocity(floor, &fp, &bx.props, vc, wc, dt);
     let (dv, dw) = (p.v - vc, p.w - wc);
     let slid = if p.v == DVec2::ZERO && p.w == 0.0 {
         // Stopped within the substep: after the fraction of it that the full kinetic
@@ -799,7 +804,7 @@ fn settle_split(floor: &Floor, bx: &mut BoxBody, b: &mut RigidBody, s: &Saved, d
     let (f, t) = bx.applied;
     let (vc, wc) = (v - f * (dt / bx.mass), w - t * dt / bx.inertia);
     let fp = footprint_of(b, bx);
-    let p = friction::project_velocity(floor, &fp, bx.mass, bx.inertia, vc, wc, dt);
+    let p = friction::project_box_velocity(floor, &fp, &bx.props, vc, wc, dt);
     if p.v == DVec2::ZERO && p.w == 0.0 && s.linvel == Vector::ZERO && s.angvel == 0.0 {
         // Held after all: where it was, at rest.
         b.set_position(s.pose, true);

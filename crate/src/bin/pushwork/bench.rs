@@ -130,6 +130,78 @@ fn soak(task: &str, steps: usize, seed: u64) -> Result<(u64, u64), pushwork::Err
     Ok((bad, episodes))
 }
 
+/// `pushwork bench --profile ours|bare`: runs only one side's loop of the comparison (`steps` env
+/// steps of `task` under random actions, ours after a warm-up episode), for a profiler. The loops
+/// are functions of their own (never inlined), so that `valgrind --tool=callgrind
+/// --toggle-collect='*profile_loop_*'` counts exactly them.
+pub fn profile(task: &str, side: &str, steps: usize, seed: u64) -> Result<(), pushwork::Error> {
+    let t = Instant::now();
+    match side {
+        "ours" => {
+            let mut env = Env::named(task, CostVariant::PushingRunning)?;
+            let mut rng = SeededRng::seed_from_u64(seed);
+            env.reset(seed)?;
+            for _ in 0..env.config().max_steps {
+                let s = env.step((rng.next_u64() % 4) as i64)?;
+                if s.terminated || s.truncated {
+                    break;
+                }
+            }
+            env.reset(seed)?;
+            profile_loop_ours(&mut env, &mut rng, steps, seed)?;
+        }
+        "bare" => {
+            let cfg = TaskConfig::named(task)?;
+            profile_loop_bare(&cfg, &mut SeededRng::seed_from_u64(seed), steps)?;
+        }
+        _ => {
+            return Err(pushwork::Error::UnknownName {
+                what: "profile side (ours or bare)",
+                name: side.to_string(),
+            })
+        }
+    }
+    let secs = t.elapsed().as_secs_f64();
+    println!("{task} {side}: {steps} env steps in {secs:.3} s ({:.0} env steps/s)", steps as f64 / secs);
+    Ok(())
+}
+
+#[inline(never)]
+fn profile_loop_ours(
+    env: &mut Env,
+    rng: &mut SeededRng,
+    steps: usize,
+    seed: u64,
+) -> Result<(), pushwork::Error> {
+    let mut episode = 0u64;
+    for _ in 0..steps {
+        let s = env.step((rng.next_u64() % 4) as i64)?;
+        if s.terminated || s.truncated {
+            episode += 1;
+            env.reset(seed.wrapping_add(episode))?;
+        }
+    }
+    Ok(())
+}
+
+#[inline(never)]
+fn profile_loop_bare(cfg: &TaskConfig, rng: &mut SeededRng, steps: usize) -> Result<(), pushwork::Error> {
+    let scene = cfg.scene();
+    let (robot, boxes) = cfg.configuration(0)?;
+    let mut world = BareWorld::new(&scene, &robot, &boxes);
+    for k in 0..steps {
+        if k % cfg.max_steps as usize == 0 {
+            world = BareWorld::new(&scene, &robot, &boxes);
+        }
+        let command = cfg.robot.command(Action::ALL[(rng.next_u64() % 4) as usize]);
+        for _ in 0..cfg.substeps {
+            world.substep(command);
+        }
+    }
+    std::hint::black_box(world.robot_x());
+    Ok(())
+}
+
 /// Alternating rounds of the speed comparison.
 const ROUNDS: usize = 5;
 

@@ -287,6 +287,9 @@ enum Command {
         /// Skip the PPO figures.
         #[arg(long)]
         skip_ppo: bool,
+        /// Run only one side's loop (ours or bare) for --steps steps of --task, for a profiler.
+        #[arg(long)]
+        profile: Option<String>,
     },
 }
 
@@ -294,9 +297,10 @@ enum Command {
 pub fn main() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Bench { task, steps, soak_steps, seed, json, skip_ppo } => {
-            crate::bench::bench(&task, steps, soak_steps, seed, json, skip_ppo)
-        }
+        Command::Bench { task, steps, soak_steps, seed, json, skip_ppo, profile } => match profile {
+            Some(side) => crate::bench::profile(&task, &side, steps, seed),
+            None => crate::bench::bench(&task, steps, soak_steps, seed, json, skip_ppo),
+        },
         Command::Train { args, out, json, quiet } => train_command(&args, &out, json, quiet),
         Command::Reproduce { quick, frontier_only, out, note, report_only, quiet } => {
             let mut budget =
