@@ -2,9 +2,11 @@
 #
 #   optimise_wasm pkg/pushwork_bg.wasm
 #
+# First scripts/wasm-snip.mjs removes the code of rapier's soft bodies, multibody joints and voxel
+# shapes, which the world never creates (421 kB; WASM_SNIP=0 keeps it, e.g. to measure it).
+# It needs the module's name section and pkg/'s JS glue beside the module, as wasm-pack leaves them.
 # Uses npm's binaryen (tests/node_modules/binaryen, pinned in tests/package-lock.json; it runs in
-# Node), never Debian's: its wasm-opt 108 produces a module that fails to load in Node 20
-# (`WebAssembly.Table.set(): Argument 1 is invalid`). The output
+# Node), never Debian's: its wasm-opt 108 produces a module that fails to load (FACTS). The output
 # is cached in target/wasm-opt-cache/ under the sha256 of the input module, the flags and the
 # binaryen version, so that rebuilding unchanged code skips the minutes wasm-opt takes. The result
 # is validated by Node's WebAssembly before it replaces the input.
@@ -31,9 +33,10 @@ optimise_wasm() {
     fi
     local flags=("${WASM_OPT_LEVEL:--O1}" --enable-simd --enable-bulk-memory --enable-sign-ext
         --enable-nontrapping-float-to-int --enable-mutable-globals)
-    local version key cache out
+    local version key cache out snip="${WASM_SNIP:-1}"
     version="$(node -p "require('$root/tests/node_modules/binaryen/package.json').version")" || return 1
-    key="$({ sha256sum "$wasm" | cut -d' ' -f1; echo "${flags[*]}"; echo "binaryen $version"; } | sha256sum | cut -d' ' -f1)"
+    key="$({ sha256sum "$wasm" | cut -d' ' -f1; echo "${flags[*]}"; echo "binaryen $version"; echo "snip $snip"
+        sha256sum "$root/scripts/wasm-snip.mjs" | cut -d' ' -f1; } | sha256sum | cut -d' ' -f1)"
     cache="${WASM_OPT_CACHE:-$root/target/wasm-opt-cache}"
     out="$cache/$key.wasm"
     local before
@@ -46,7 +49,13 @@ optimise_wasm() {
     mkdir -p "$cache"
     echo "== wasm-opt ${flags[0]} (binaryen $version; a few minutes, cached by the module's sha256)"
     local start=$SECONDS
-    nice -n 10 node "$bin" "${flags[@]}" "$wasm" -o "$out.tmp" || { rm -f "$out.tmp"; return 1; }
+    local input="$wasm"
+    if [ "$snip" != 0 ]; then
+        nice -n 10 node "$root/scripts/wasm-snip.mjs" "$wasm" "$out.snipped" || { rm -f "$out.snipped"; return 1; }
+        input="$out.snipped"
+    fi
+    nice -n 10 node "$bin" "${flags[@]}" "$input" -o "$out.tmp" || { rm -f "$out.tmp" "$out.snipped"; return 1; }
+    rm -f "$out.snipped"
     if ! node -e "process.exit(WebAssembly.validate(require('fs').readFileSync(process.argv[1])) ? 0 : 1)" "$out.tmp"; then
         echo "optimise_wasm: wasm-opt's output does not validate" >&2
         rm -f "$out.tmp"
