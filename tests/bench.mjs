@@ -1,8 +1,9 @@
 // Benchmark (not a test): the module's raw size; env steps per second natively, in wasm under Node
 // and in headless Chromium, in one run, as ratios; PPO training steps per second in Chromium
 // against native single thread; the frame cost of policy plus step.
-// Usage: node tests/bench.mjs [--steps N] [--rounds R] [--node-only]
-// (needs target/release/pushwork and pkg/, which ./test.sh, ./run.sh or scripts/package.sh build).
+// Usage: node tests/bench.mjs [--steps N] [--rounds R] [--node-only] [--pkg DIR --native BIN]
+// (needs target/release/pushwork and pkg/, which ./test.sh, ./run.sh or scripts/package.sh build;
+// --pkg and --native measure another build, e.g. an older one copied aside, with --node-only).
 // Native and Node alternate for R rounds (default 3) and each keeps its best round, so that a
 // machine busy with other work slows both alike rather than one of them.
 import { execFileSync, spawn } from 'node:child_process';
@@ -19,11 +20,21 @@ const arg = (name, dflt) => {
 const STEPS = arg('--steps', 40000);
 const ROUNDS = arg('--rounds', 3);
 const NODE_ONLY = process.argv.includes('--node-only');
-const WASM = path.join(ROOT, 'pkg/pushwork_bg.wasm');
+const named = (name, dflt) => {
+  const i = process.argv.indexOf(name);
+  return i > 0 ? path.resolve(process.argv[i + 1]) : dflt;
+};
+const PKG = named('--pkg', path.join(ROOT, 'pkg'));
+const NATIVE = named('--native', path.join(ROOT, 'target/release/pushwork'));
+if (PKG !== path.join(ROOT, 'pkg') && !NODE_ONLY) {
+  console.error('--pkg measures Node only (the Chromium page loads pkg/): add --node-only');
+  process.exit(2);
+}
+const WASM = path.join(PKG, 'pushwork_bg.wasm');
 const rawBytes = statSync(WASM).size;
 
 // wasm under Node: the web build of pkg/, instantiated with initSync.
-const wasm = await import(path.join(ROOT, 'pkg/pushwork.js'));
+const wasm = await import(path.join(PKG, 'pushwork.js'));
 wasm.initSync({ module: readFileSync(WASM) });
 const nodeCpu = {};
 const timeEnv = (bench, task, steps) => {
@@ -43,7 +54,7 @@ const nativeBest = {};
 const node = {};
 for (let r = 0; r < ROUNDS; r++) {
   const args = ['bench', '--json', '--steps', String(STEPS), '--soak-steps', '0'];
-  const n = JSON.parse(execFileSync(path.join(ROOT, 'target/release/pushwork'), r === 0 ? args : [...args, '--skip-ppo'], { encoding: 'utf8' }));
+  const n = JSON.parse(execFileSync(NATIVE, r === 0 ? args : [...args, '--skip-ppo'], { encoding: 'utf8' }));
   if (r === 0) native = n;
   for (const task of ['friction', 'mass']) {
     nativeBest[task] = Math.max(nativeBest[task] || 0, n.tasks[task].env_steps_per_second);
@@ -74,15 +85,18 @@ const page = await browser.newPage();
 // A page of the lab's folder (the embed page, slowed right down so that it does not compete).
 await page.goto(`http://127.0.0.1:${port}/web/embed.html?speed=0.0001`);
 await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('step'), null, { timeout: 30000 });
-const chrome = await page.evaluate(async (steps) => {
+const chrome = await page.evaluate(async ([steps, rounds]) => {
   const m = await import('../pkg/pushwork.js');
   await m.default();
-  const out = {};
-  for (const task of ['friction', 'mass']) {
-    m.benchEnv(task, 2000, 1);
-    const t = performance.now();
-    m.benchEnv(task, steps, 2);
-    out[task] = steps / ((performance.now() - t) / 1000);
+  const out = { friction: 0, mass: 0 };
+  for (const task of ['friction', 'mass']) m.benchEnv(task, 4000, 1); // past V8's baseline tier
+  // The best of as many rounds as Node and native had, alternating the tasks.
+  for (let r = 0; r < rounds; r++) {
+    for (const task of ['friction', 'mass']) {
+      const t = performance.now();
+      m.benchEnv(task, steps, 2);
+      out[task] = Math.max(out[task], steps / ((performance.now() - t) / 1000));
+    }
   }
   // Training in the tab (the page's worker runs the same code single-threaded).
   const trainer = new m.Trainer({ task: 'friction', cost: 'pushing-running', steps: 1e6, ppo: { numEnvs: 16, numSteps: 256 } });
@@ -104,7 +118,7 @@ const chrome = await page.evaluate(async (steps) => {
   }
   out.frameUs = ((performance.now() - t2) * 1000) / n;
   return out;
-}, STEPS);
+}, [STEPS, ROUNDS]);
 // Optionally: how long the friction task takes to learn in the tab to 80% success (the page's own
 // trainer settings: 8 envs, shaping 10, start noise 0.05).
 let learn = null;

@@ -2,9 +2,9 @@
 // Node process, alternating rounds and keeping the best round of each, so that a busy machine slows
 // every variant alike; each variant is checked against the golden digests first. The first module
 // is the reference of the printed ratios. Usage:
-//   node tests/compare-wasm.mjs [--steps N] [--rounds R] A.wasm B.wasm ...
-// The modules must come from the same source's wasm-bindgen glue (pkg/pushwork.js), e.g. pkg/ built
-// with and without a change, copied aside.
+//   node tests/compare-wasm.mjs [--steps N] [--rounds R] [--pkg DIR] A.wasm B.wasm ...
+// The modules must share one wasm-bindgen glue (DIR/pushwork.js, default pkg/): builds of the same
+// exports, e.g. pkg/ with and without a change, copied aside.
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
@@ -18,17 +18,20 @@ const opt = (name, dflt) => {
   args.splice(i, 2);
   return v;
 };
+let PKG = path.join(ROOT, 'pkg');
+const p = args.indexOf('--pkg');
+if (p >= 0) PKG = path.resolve(args.splice(p, 2)[1]);
 const STEPS = opt('--steps', 10000);
 const ROUNDS = opt('--rounds', 5);
 const files = args;
 if (files.length < 2) {
-  console.error('usage: node tests/compare-wasm.mjs [--steps N] [--rounds R] A.wasm B.wasm ...');
+  console.error('usage: node tests/compare-wasm.mjs [--steps N] [--rounds R] [--pkg DIR] A.wasm B.wasm ...');
   process.exit(2);
 }
 const GOLDEN = { friction: 'f2665cf197d585b1', mass: '19a96dd3aa1690bd' };
 const TASKS = Object.keys(GOLDEN);
 
-const glue = pathToFileURL(path.join(ROOT, 'pkg/pushwork.js'));
+const glue = pathToFileURL(path.join(PKG, 'pushwork.js'));
 const mods = [];
 for (const [i, f] of files.entries()) {
   // One instance of the glue per module: the query makes each import a module of its own.
