@@ -6,9 +6,10 @@
 # shapes, which the world never creates (421 kB; WASM_SNIP=0 keeps it, e.g. to measure it).
 # It needs the module's name section and pkg/'s JS glue beside the module, as wasm-pack leaves them.
 # Uses npm's binaryen (tests/node_modules/binaryen, pinned in tests/package-lock.json; it runs in
-# Node), never Debian's: its wasm-opt 108 produces a module that fails to load (FACTS). The output
-# is cached in target/wasm-opt-cache/ under the sha256 of the input module, the flags and the
-# binaryen version, so that rebuilding unchanged code skips the minutes wasm-opt takes. The result
+# Node), never Debian's: its wasm-opt 108 produces a module that fails to load. The output
+# is cached in target/wasm-opt-cache/ under the sha256 of the input module, the flags, the
+# binaryen version and scripts/wasm-snip.mjs, so that rebuilding unchanged code skips the minutes
+# wasm-snip and wasm-opt take. The result
 # is validated by Node's WebAssembly before it replaces the input.
 # WASM_OPT_LEVEL (default -O1) and WASM_OPT_CACHE (the cache folder) may be set.
 #
