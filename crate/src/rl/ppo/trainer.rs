@@ -9,285 +9,19 @@
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use crate::env::{Environment, EpisodeSummary, Transition};
+use crate::env::{Environment, EpisodeSummary};
 use crate::error::Error;
-use crate::math::{uniform, SeededRng};
+use crate::math::SeededRng;
 use crate::rl::nn::{Adam, Mlp, Tape};
 use crate::rl::parallel::{map_chunks, run_each};
-use crate::rl::policy::{Policy, PolicyScratch};
+use crate::rl::policy::Policy;
 use crate::rl::ppo::config::PpoConfig;
-use crate::rl::ppo::gae::{gae, Trajectory};
-use crate::rl::ppo::lagrangian::{BudgetConfig, Multiplier};
+use crate::rl::ppo::gae::gae;
+use crate::rl::ppo::lagrangian::Multiplier;
 use crate::rl::ppo::loss::{explained_variance, sample_loss_into, LossBuffers, SampleInput};
+use crate::rl::ppo::rollout::{CostSide, Rollout};
+use crate::rl::ppo::stats::UpdateStats;
 use crate::rl::stats::RunningMeanStd;
-
-/// Minibatch statistics of one update, CleanRL's diagnostics among them.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct UpdateStats {
-    /// Update index (from 1).
-    pub update: u64,
-    /// Environment steps so far.
-    pub global_step: u64,
-    /// Learning rate used.
-    #[serde(deserialize_with = "crate::math::nan_or_f32")]
-    pub learning_rate: f32,
-    /// Policy (surrogate) loss, mean over minibatches.
-    #[serde(deserialize_with = "crate::math::nan_or_f32")]
-    pub pg_loss: f32,
-    /// Value loss.
-    #[serde(deserialize_with = "crate::math::nan_or_f32")]
-    pub v_loss: f32,
-    /// Mean entropy of the policy.
-    #[serde(deserialize_with = "crate::math::nan_or_f32")]
-    pub entropy: f32,
-    /// Approximate KL(old || new), CleanRL's `((ratio - 1) - log ratio).mean()`.
-    #[serde(deserialize_with = "crate::math::nan_or_f32")]
-    pub approx_kl: f32,
-    /// Fraction of samples whose ratio left the clip range.
-    #[serde(deserialize_with = "crate::math::nan_or_f32")]
-    pub clipfrac: f32,
-    /// Explained variance of the values on the batch's returns.
-    #[serde(deserialize_with = "crate::math::nan_or_f32")]
-    pub explained_variance: f32,
-    /// KL penalty coefficient after adaptation.
-    #[serde(deserialize_with = "crate::math::nan_or_f32")]
-    pub kl_coef: f32,
-    /// Epochs run (fewer than configured after a KL early stop).
-    pub epochs: usize,
-    /// Episodes that ended in this rollout.
-    pub episodes: usize,
-    /// Their mean return (NaN if none).
-    #[serde(deserialize_with = "crate::math::nan_or_f64")]
-    pub mean_return: f64,
-    /// Their success rate (NaN if none).
-    #[serde(deserialize_with = "crate::math::nan_or_f64")]
-    pub success_rate: f64,
-    /// Mean pushing energy of the successful ones (NaN if none).
-    #[serde(deserialize_with = "crate::math::nan_or_f64")]
-    pub success_energy: f64,
-    /// Mean exact friction work of the successful ones (NaN if none).
-    #[serde(deserialize_with = "crate::math::nan_or_f64")]
-    pub success_exact_work: f64,
-    /// Under an energy budget: the multiplier lambda after this update (0 otherwise).
-    #[serde(default)]
-    #[serde(deserialize_with = "crate::math::nan_or_f64")]
-    pub lagrange_multiplier: f64,
-    /// Under an energy budget: the mean energy the budget counts over the episodes that ended in
-    /// this rollout, failures included (J; NaN if none ended or without a budget).
-    #[serde(default)]
-    #[serde(deserialize_with = "crate::math::nan_or_f64")]
-    pub episode_energy: f64,
-    /// Under an energy budget: the cost critic's loss.
-    #[serde(default)]
-    #[serde(deserialize_with = "crate::math::nan_or_f32")]
-    pub cost_v_loss: f32,
-}
-
-impl UpdateStats {
-    /// The header of the per-update CSV that `pushwork train` (and Python's `train`) write.
-    pub const CSV_HEADER: &'static str = "update,global_step,episodes,success_rate,success_energy,success_exact_work,mean_return,pg_loss,v_loss,entropy,approx_kl,clipfrac,explained_variance,learning_rate,lagrange_multiplier,episode_energy,cost_v_loss";
-
-    /// This update as a row of that CSV.
-    pub fn csv_row(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            self.update,
-            self.global_step,
-            self.episodes,
-            self.success_rate,
-            self.success_energy,
-            self.success_exact_work,
-            self.mean_return,
-            self.pg_loss,
-            self.v_loss,
-            self.entropy,
-            self.approx_kl,
-            self.clipfrac,
-            self.explained_variance,
-            self.learning_rate,
-            self.lagrange_multiplier,
-            self.episode_energy,
-            self.cost_v_loss
-        )
-    }
-}
-
-/// Per-env rollout state and storage (env-major, so that envs roll out independently).
-struct Worker<E> {
-    env: E,
-    rng: SeededRng,
-    episode_seed: u64,
-    discounted: f64,
-    obs: Vec<f32>,
-    actions: Vec<u32>,
-    logp: Vec<f32>,
-    probs: Vec<f32>,
-    values: Vec<f32>,
-    rewards: Vec<f32>,
-    terminated: Vec<bool>,
-    truncated: Vec<bool>,
-    bootstrap: Vec<f32>,
-    raw_obs: Vec<f32>,
-    returns_seen: Vec<f32>,
-    finished: Vec<EpisodeSummary>,
-    last_value: f32,
-    /// Under a budget: each step's cost (its energy over the budget), the cost critic's values,
-    /// its bootstrap on truncation, and its value after the rollout.
-    costs: Vec<f32>,
-    cost_values: Vec<f32>,
-    cost_bootstrap: Vec<f32>,
-    last_cost_value: f32,
-    scratch: PolicyScratch,
-    xbuf: Vec<f32>,
-    cost_bufs: [Vec<f32>; 2],
-}
-
-/// The cost side of a rollout under a budget: the cost critic and the budget.
-#[derive(Clone, Copy)]
-struct CostSide<'a> {
-    critic: &'a Mlp,
-    budget: &'a BudgetConfig,
-}
-
-impl<E: Environment> Worker<E> {
-    fn new(env: E, rng: SeededRng, episode_seed: u64, t: usize, o: usize, a: usize) -> Self {
-        Worker {
-            env,
-            rng,
-            episode_seed,
-            discounted: 0.0,
-            obs: vec![0.0; t * o],
-            actions: vec![0; t],
-            logp: vec![0.0; t],
-            probs: vec![0.0; t * a],
-            values: vec![0.0; t],
-            rewards: vec![0.0; t],
-            terminated: vec![false; t],
-            truncated: vec![false; t],
-            bootstrap: vec![0.0; t],
-            raw_obs: vec![0.0; t * o],
-            returns_seen: vec![0.0; t],
-            finished: Vec::new(),
-            last_value: 0.0,
-            costs: vec![0.0; t],
-            cost_values: vec![0.0; t],
-            cost_bootstrap: vec![0.0; t],
-            last_cost_value: 0.0,
-            scratch: PolicyScratch::default(),
-            xbuf: vec![0.0; o],
-            cost_bufs: [Vec::new(), Vec::new()],
-        }
-    }
-
-    /// The cost critic's value of the env's current observation (normalised as the policy
-    /// normalises it).
-    fn cost_value(&mut self, policy: &Policy, side: CostSide<'_>) -> f32 {
-        policy.normalise(self.env.observation(), &mut self.xbuf);
-        let mut v = [0.0f32];
-        side.critic.forward_one(&self.xbuf, &mut v, &mut self.cost_bufs);
-        v[0]
-    }
-
-    /// Steps the env `t` times with actions sampled from `policy`, recording everything the
-    /// update needs; rewards are divided by `ret_std` (reward scaling).
-    fn rollout(
-        &mut self,
-        policy: &Policy,
-        cost: Option<CostSide<'_>>,
-        t: usize,
-        gamma: f64,
-        ret_std: f64,
-    ) -> Result<(), Error> {
-        let (o, a) = (policy.observation_size(), policy.action_count());
-        self.finished.clear();
-        for step in 0..t {
-            let raw = self.env.observation();
-            self.raw_obs[step * o..(step + 1) * o].copy_from_slice(raw);
-            policy.normalise(raw, &mut self.xbuf);
-            self.obs[step * o..(step + 1) * o].copy_from_slice(&self.xbuf);
-            let (value, _) = policy.evaluate(raw, &mut self.scratch);
-            let probs = &self.scratch.probs;
-            let u = uniform(&mut self.rng) as f32;
-            let mut action = a - 1;
-            let mut acc = 0.0;
-            for (k, p) in probs.iter().enumerate() {
-                acc += p;
-                if u < acc {
-                    action = k;
-                    break;
-                }
-            }
-            self.probs[step * a..(step + 1) * a].copy_from_slice(probs);
-            self.logp[step] = libm::logf(probs[action].max(1e-30));
-            self.actions[step] = action as u32;
-            self.values[step] = value;
-            if let Some(side) = cost {
-                let mut v = [0.0f32];
-                side.critic.forward_one(&self.obs[step * o..(step + 1) * o], &mut v, &mut self.cost_bufs);
-                self.cost_values[step] = v[0];
-            }
-            let phi0 = match cost {
-                Some(side) if side.budget.shape_cost => self.env.energy_to_go(),
-                _ => 0.0,
-            };
-            let Transition { reward: r, energy, terminated: term, truncated: trunc } =
-                self.env.step_env(action)?;
-            if let Some(side) = cost {
-                let g = side.budget.cost_gamma.unwrap_or(gamma);
-                let shaped = if side.budget.shape_cost { g * self.env.energy_to_go() - phi0 } else { 0.0 };
-                self.costs[step] = ((energy.of(side.budget.energy) + shaped) / side.budget.joules) as f32;
-            }
-            self.discounted = self.discounted * gamma + r;
-            self.returns_seen[step] = self.discounted as f32;
-            self.rewards[step] = (r / ret_std) as f32;
-            self.terminated[step] = term;
-            self.truncated[step] = trunc;
-            self.bootstrap[step] = 0.0;
-            self.cost_bootstrap[step] = 0.0;
-            if term || trunc {
-                if trunc {
-                    let (v, _) = policy.evaluate(self.env.observation(), &mut self.scratch);
-                    self.bootstrap[step] = v;
-                    if let Some(side) = cost {
-                        self.cost_bootstrap[step] = self.cost_value(policy, side);
-                    }
-                }
-                self.finished.push(self.env.summary());
-                self.discounted = 0.0;
-                self.episode_seed = self.episode_seed.wrapping_add(0x632b_e59b_d9b4_e019);
-                self.env.reset_env(self.episode_seed)?;
-            }
-        }
-        let (v, _) = policy.evaluate(self.env.observation(), &mut self.scratch);
-        self.last_value = v;
-        if let Some(side) = cost {
-            self.last_cost_value = self.cost_value(policy, side);
-        }
-        Ok(())
-    }
-
-    fn trajectory(&self) -> Trajectory<'_> {
-        Trajectory {
-            rewards: &self.rewards,
-            values: &self.values,
-            terminated: &self.terminated,
-            truncated: &self.truncated,
-            bootstrap: &self.bootstrap,
-            last_value: self.last_value,
-        }
-    }
-
-    fn cost_trajectory(&self) -> Trajectory<'_> {
-        Trajectory {
-            rewards: &self.costs,
-            values: &self.cost_values,
-            terminated: &self.terminated,
-            truncated: &self.truncated,
-            bootstrap: &self.cost_bootstrap,
-            last_value: self.last_cost_value,
-        }
-    }
-}
 
 /// Everything a running training owns; it can be saved and resumed bit for bit (envs restart their
 /// episodes on resume).
@@ -332,7 +66,7 @@ pub struct ConstraintState {
 /// The PPO trainer over N environments of type E.
 pub struct Trainer<E: Environment> {
     state: TrainerState,
-    workers: Vec<Worker<E>>,
+    workers: Vec<Rollout<E>>,
     rng: SeededRng,
     batch: Batch,
     collected: bool,
@@ -440,7 +174,7 @@ impl<E: Environment> Trainer<E> {
             let episode_seed = rng.next_u64();
             env.reset_env(episode_seed)?;
             let worker_rng = SeededRng::seed_from_u64(rng.next_u64());
-            workers.push(Worker::new(env, worker_rng, episode_seed, t, o, a));
+            workers.push(Rollout::new(env, worker_rng, episode_seed, t, o, a));
         }
         Ok(Trainer { state, workers, rng, batch: Batch::default(), collected: false })
     }
@@ -492,7 +226,7 @@ impl<E: Environment> Trainer<E> {
             _ => None,
         };
         let (t, gamma) = (cfg.num_steps, cfg.gamma as f64);
-        run_each(&mut self.workers, cfg.threads, |w| w.rollout(policy, cost, t, gamma, ret_std))?;
+        run_each(&mut self.workers, cfg.threads, |w| w.run(policy, cost, t, gamma, ret_std))?;
         // Statistics after the rollout, in env order.
         if cfg.normalize_obs {
             for w in &self.workers {
@@ -550,22 +284,22 @@ impl<E: Environment> Trainer<E> {
             b.actions.extend_from_slice(&w.actions);
             b.logp.extend_from_slice(&w.logp);
             b.probs.extend_from_slice(&w.probs);
-            b.values.extend_from_slice(&w.values);
+            b.values.extend_from_slice(&w.reward.values);
             let adv = &mut b.adv[i * t..(i + 1) * t];
-            gae(&w.trajectory(), cfg.gamma, cfg.gae_lambda, adv);
-            for (k, (a, v)) in adv.iter().zip(&w.values).enumerate() {
+            gae(&w.trajectory(&w.reward), cfg.gamma, cfg.gae_lambda, adv);
+            for (k, (a, v)) in adv.iter().zip(&w.reward.values).enumerate() {
                 b.returns[i * t + k] = a + v;
             }
             if let Some(bc) = &cfg.budget {
-                b.cost_values.extend_from_slice(&w.cost_values);
+                b.cost_values.extend_from_slice(&w.cost.values);
                 let adv = &mut b.cost_adv[i * t..(i + 1) * t];
                 gae(
-                    &w.cost_trajectory(),
+                    &w.trajectory(&w.cost),
                     bc.cost_gamma.unwrap_or(cfg.gamma as f64) as f32,
                     cfg.gae_lambda,
                     adv,
                 );
-                for (k, (a, v)) in adv.iter().zip(&w.cost_values).enumerate() {
+                for (k, (a, v)) in adv.iter().zip(&w.cost.values).enumerate() {
                     b.cost_returns[i * t + k] = a + v;
                 }
             }
