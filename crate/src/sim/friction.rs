@@ -26,43 +26,71 @@ use serde::{Deserialize, Serialize};
 use crate::math::DVec2;
 use crate::sim::geometry::{lever_integral, norm, Footprint, Polygon};
 
-/// The friction field: two bands meeting at the line y = `split_y` (a uniform floor has the same
-/// mu on both sides).
+/// The friction field: two bands meeting at a straight line, horizontal (y = `split_y`, the
+/// paper's) or vertical (x = `split_x`); a uniform floor has the same mu on both sides.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Floor {
-    /// Friction coefficient where y < split_y (default: 0.2, the slippery band).
+    /// Friction coefficient on the low side of the line: y < split_y, or x < split_x for a
+    /// vertical line (default: 0.2, the slippery band).
     pub mu_below: f64,
-    /// Friction coefficient where y >= split_y (default: 0.8, the rough band).
+    /// Friction coefficient on the other side: y >= split_y, or x >= split_x (default: 0.8, the
+    /// rough band).
     pub mu_above: f64,
-    /// The y of the boundary between the bands, in metres (default: 0.0).
+    /// The y of a horizontal boundary between the bands, in metres (default: 0.0; unused when
+    /// `split_x` is set).
     #[serde(default)]
     pub split_y: f64,
+    /// The x of a vertical boundary in place of the horizontal one (default: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub split_x: Option<f64>,
 }
 
 impl Floor {
     /// A floor with one mu everywhere.
     pub const fn uniform(mu: f64) -> Self {
-        Self { mu_below: mu, mu_above: mu, split_y: 0.0 }
+        Self { mu_below: mu, mu_above: mu, split_y: 0.0, split_x: None }
     }
 
     /// The paper's two-band floor: mu 0.2 for y < 0 and 0.8 for y > 0.
     pub const fn two_band() -> Self {
-        Self { mu_below: 0.2, mu_above: 0.8, split_y: 0.0 }
+        Self { mu_below: 0.2, mu_above: 0.8, split_y: 0.0, split_x: None }
+    }
+
+    /// The boundary line as `(n, offset)`: its unit normal, pointing from the `mu_below` side to
+    /// the `mu_above` side ((0, 1) or (1, 0)), and `n . p` on the line.
+    pub fn line(&self) -> (DVec2, f64) {
+        match self.split_x {
+            Some(x) => (DVec2::new(1.0, 0.0), x),
+            None => (DVec2::new(0.0, 1.0), self.split_y),
+        }
+    }
+
+    /// The signed distance of a point from the boundary, negative on the `mu_below` side.
+    pub fn side(&self, p: DVec2) -> f64 {
+        match self.split_x {
+            Some(x) => p.x - x,
+            None => p.y - self.split_y,
+        }
+    }
+
+    /// Whether the two bands differ.
+    pub fn is_banded(&self) -> bool {
+        self.mu_below != self.mu_above
+    }
+
+    /// The lower and the higher mu.
+    pub fn mu_range(&self) -> (f64, f64) {
+        (self.mu_below.min(self.mu_above), self.mu_below.max(self.mu_above))
     }
 
     /// mu at a point.
     pub fn mu_at(&self, p: DVec2) -> f64 {
-        if p.y < self.split_y {
+        if self.side(p) < 0.0 {
             self.mu_below
         } else {
             self.mu_above
         }
-    }
-
-    /// Is the point on the low-friction side (y below the split)?
-    pub fn is_low_band(&self, p: DVec2) -> bool {
-        p.y < self.split_y
     }
 
     /// The pieces of a footprint, one per band it touches, with their mu. The polygons are
@@ -79,9 +107,14 @@ impl Floor {
             return out;
         }
         // The boundary in coordinates relative to the centre.
-        let line = self.split_y - fp.centre.y;
-        let below = Polygon::from_slice(&corners).clip_y(line, true);
-        let above = Polygon::from_slice(&corners).clip_y(line, false);
+        let whole = Polygon::from_slice(&corners);
+        let (below, above) = match self.split_x {
+            Some(x) => (whole.clip_x(x - fp.centre.x, true), whole.clip_x(x - fp.centre.x, false)),
+            None => {
+                let line = self.split_y - fp.centre.y;
+                (whole.clip_y(line, true), whole.clip_y(line, false))
+            }
+        };
         if below.vertices().len() >= 3 {
             out.push(below, self.mu_below);
         }
@@ -89,6 +122,27 @@ impl Floor {
             out.push(above, self.mu_above);
         }
         out
+    }
+
+    /// The share of a footprint's area on the lower-mu band (NaN on a floor of one mu).
+    pub fn slippery_share(&self, fp: &Footprint) -> f64 {
+        if !self.is_banded() {
+            return f64::NAN;
+        }
+        let low = self.mu_range().0;
+        let (mut on_low, mut area) = (0.0, 0.0);
+        for (poly, mu) in self.pieces(fp).iter() {
+            let a = poly.area();
+            if mu == low {
+                on_low += a;
+            }
+            area += a;
+        }
+        if area > 0.0 {
+            on_low / area
+        } else {
+            (self.mu_at(fp.centre) == low) as u8 as f64
+        }
     }
 
     /// The area-weighted mean mu under a footprint.
@@ -608,6 +662,40 @@ mod tests {
             }
         }
         eprintln!("worst relative errors: force {:e}, torque {:e}, power {:e}", worst.0, worst.1, worst.2);
+    }
+
+    #[test]
+    fn a_vertical_boundary_is_the_horizontal_one_turned() {
+        // The world turned by -90 degrees, (x, y) -> (y, -x), takes the line x = a, mu1 on its left
+        // and mu2 on its right, to the line y = -a with mu1 above and mu2 below: the wrench must turn
+        // with it (force turned, torque and power unchanged), and agree with brute force.
+        let (a, mu1, mu2) = (0.13, 0.3, 0.9);
+        let vertical = Floor { mu_below: mu1, mu_above: mu2, split_y: 0.0, split_x: Some(a) };
+        let horizontal = Floor { mu_below: mu2, mu_above: mu1, split_y: -a, split_x: None };
+        let turn = |p: DVec2| DVec2::new(p.y, -p.x);
+        for (cx, cy, angle) in [(0.05, 0.4, 0.3), (0.2, -1.0, -0.9), (0.13, 0.0, 0.0), (-0.5, 0.2, 1.2)] {
+            let fp = Footprint { centre: DVec2::new(cx, cy), angle, half_x: 0.2265, half_y: 0.4835 };
+            let fp_turned =
+                Footprint { centre: turn(fp.centre), angle: angle - core::f64::consts::FRAC_PI_2, ..fp };
+            let p = 10.0 * GRAVITY / fp.area();
+            for (v, w) in [(DVec2::new(0.3, -0.2), 0.0), (DVec2::new(-0.1, 0.25), 0.7), (DVec2::ZERO, -1.1)] {
+                let wv = friction_wrench(&vertical, &fp, p, v, w);
+                let wh = friction_wrench(&horizontal, &fp_turned, p, turn(v), w);
+                let scale = mu2 * 10.0 * GRAVITY;
+                assert!((turn(wv.force) - wh.force).length() < 1e-9 * scale, "{wv:?} vs {wh:?}");
+                assert!((wv.torque - wh.torque).abs() < 1e-9 * scale);
+                assert!((wv.power - wh.power).abs() < 1e-9 * scale);
+                let q = quadrature(&vertical, &fp, p, v, w, 400);
+                assert!((wv.force - q.force).length() < 5e-3 * scale, "{wv:?} vs {q:?}");
+                assert!((wv.power - q.power).abs() < 5e-3 * scale * (v.length() + w.abs()));
+            }
+            // The share on the slippery band and the mean mu agree between the two.
+            assert!((vertical.mean_mu(&fp) - horizontal.mean_mu(&fp_turned)).abs() < 1e-12);
+            assert!((vertical.slippery_share(&fp) - horizontal.slippery_share(&fp_turned)).abs() < 1e-12);
+        }
+        assert!(Floor::uniform(0.5)
+            .slippery_share(&Footprint { centre: DVec2::ZERO, angle: 0.0, half_x: 0.2, half_y: 0.2 })
+            .is_nan());
     }
 
     #[test]

@@ -152,6 +152,28 @@ impl Polygon {
         out
     }
 
+    /// Keeps the part with x < line (`below`) or x >= line: [`Polygon::clip_y`] for a vertical
+    /// line.
+    pub fn clip_x(&self, line: f64, below: bool) -> Polygon {
+        let inside = |p: DVec2| if below { p.x < line } else { p.x >= line };
+        let mut out = Polygon::default();
+        for i in 0..self.n {
+            let a = self.v[i];
+            let b = self.v[(i + 1) % self.n];
+            let (ia, ib) = (inside(a), inside(b));
+            if ia && out.n < MAX_VERTS {
+                out.v[out.n] = a;
+                out.n += 1;
+            }
+            if ia != ib && out.n < MAX_VERTS {
+                let t = (line - a.x) / (b.x - a.x);
+                out.v[out.n] = DVec2::new(line, a.y + t * (b.y - a.y));
+                out.n += 1;
+            }
+        }
+        out
+    }
+
     /// Signed area (positive for counter-clockwise).
     pub fn area(&self) -> f64 {
         let mut s = 0.0;

@@ -153,6 +153,12 @@ impl RobotSpec {
         0.5 * self.mass * self.radius * self.radius
     }
 
+    /// The most force both wheels can push with (N): 2 x torque limit / wheel radius (Fetch:
+    /// 288.7 N).
+    pub fn max_force(&self) -> f64 {
+        2.0 * self.max_torque / self.wheel_radius
+    }
+
     /// Commanded `(forward speed m/s, turn rate rad/s)` of an action.
     pub fn command(&self, action: Action) -> (f64, f64) {
         let (l, r) = action.wheel_fractions();
