@@ -16,6 +16,8 @@ pub enum RewardCase {
     /// Anything else.
     #[default]
     Idle,
+    /// The step took the episode's pushing energy above its budget (which ends it).
+    OverBudget,
 }
 
 /// Every term of a step, by name.
@@ -41,6 +43,8 @@ pub struct Info {
     pub collisions: u32,
     /// Did the episode succeed on this step?
     pub success: bool,
+    /// Did this step take the episode over its energy budget (ending it)?
+    pub over_budget: bool,
     /// The reward case.
     pub case: RewardCase,
     /// The shaping term included in the reward (0 unless the task sets `shaping`).

@@ -1,27 +1,83 @@
-//! The Gymnasium-style env shared by both tasks. Observation (f32, world frame, the paper's task
-//! observation): `[robot x, y, cos, sin]` then `[x, y, cos, sin]` of each box, lightest box first.
-//! No velocities, masses or friction: a policy tells the boxes apart only by what pushing them
-//! costs.
+//! The Gymnasium-style env shared by both tasks (after Gymnasium's `cartpole.py` docstring).
+//!
+//! ## Action Space
+//! Discrete(4), the paper's: 0 forward (both wheels at half their limit, about 0.53 m/s), 1 turn
+//! left and 2 turn right in place (about 1.42 rad/s), 3 stop. One action lasts `action_dt` (0.1 s)
+//! of `substeps` physics steps.
+//!
+//! ## Observation Space
+//! f32, by the task's [`ObservationFrame`] ([`Env::observation_names`] names every component):
+//! * `world` (the paper's, 4 + 4n): `[robot x, y, cos, sin]` then `[x, y, cos, sin]` of each box,
+//!   lightest first. No velocities, masses or friction.
+//! * `robot` (4 + 4n): the goal circle's centre in the robot's frame and the robot's heading from
+//!   its start heading, then each box's centre and angle in the robot's frame.
+//! * `scene` (drawn scenes; 18 + 10 for one box in a goal region, 17 + 9n for a circle):
+//!   - `robot`: x, y, cos, sin in the world (the room is fixed, so this places the walls), forward
+//!     speed (m/s) and turn rate (rad/s) as wheel odometry gives them;
+//!   - `goal`: a region's centre in the robot's frame and its half width and height; or a
+//!     circle's centre in the robot's frame and its radius;
+//!   - `floor`: the band line's normal pointing from the slippery band to the rough one (robot's
+//!     frame; zero on a floor of one mu), the robot's signed distance from the line along it, the
+//!     slippery and the rough mu;
+//!   - `budget`: 1 with an energy budget (else 0), the budget over the scene's least energy at the
+//!     start, and the budget left over that (both clipped to [0, 4]; 4 without a budget);
+//!   - per box, lightest first: its centre (robot's frame), the cos and sin of its angle from the
+//!     robot's heading, its mass (kg), its signed distance from the band line (as the robot's), the
+//!     mean mu under its footprint, then for a region the vector from its centre to the region's
+//!     nearest point (robot's frame), for a circle its distance to the circle's edge, and the budget
+//!     left over its own least energy at the start (clipped to [0, 4]).
+//!
+//! ## Rewards
+//! The paper's equations ([`RewardRule`]), the terms by name in [`Info`]: friction, R = 10 on
+//! success, -10 on a collision step, `push c(t)` on a step that pushes the box, -1 otherwise; mass,
+//! `R (1 - c(tau))` on success, -10 on a collision step, 0 otherwise. Plus the optional shaping
+//! terms `k (distance to go before - after)` and `k_r (robot's distance to the box before -
+//! after)`, and `over_budget_reward` on the step that spends more than the episode's energy budget.
+//!
+//! ## Starting State
+//! The task's layout: fixed starts, turned configurations, or a scene drawn from a distribution
+//! ([`crate::task::scenes`]); then each start moved by up to `start_noise`.
+//!
+//! ## Episode End
+//! Terminated on success (box 0's centre in the region; exactly one box centre out of the
+//! circle), after more than `max_collisions` collision steps, or on spending more than the energy
+//! budget; truncated after `max_steps` actions.
 //!
 //! A step runs in the phases of Gymnasium's `step`: the physics and what it measured
-//! ([`Env::measure`]), success, the reward of the paper's equations ([`Env::reward`]), then the
-//! observation, the recorder and the digest ([`Env::record`]).
+//! ([`Env::measure`]), success, the reward ([`Env::reward`]), then the observation, the recorder and
+//! the digest ([`Env::record`]).
 
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 
 use crate::env::info::{Info, RewardCase, Step};
-use crate::env::recorder::{low_band_part, Recorder};
+use crate::env::recorder::Recorder;
 use crate::error::Error;
 use crate::math::{uniform, DVec2, Fnv1a, SeededRng};
 use crate::sim::geometry::{Footprint, Pose};
 use crate::sim::robot::Action;
 use crate::sim::world::{Scene, World, MAX_BOXES};
+use crate::task::budget::BudgetRule;
 use crate::task::config::{Goal, Layout, ObservationFrame, RewardRule, TaskConfig};
 use crate::task::cost::{footprint_travel, pushing_energy, CostVariant, Normaliser, StepEnergy};
-use crate::task::to_go::{distance_to_go, energy_to_go};
+use crate::task::to_go::{box_energy_to_go, distance_to_go, distance_to_work, energy_to_go};
+
+/// The components of the scene observation, part by part (see the module docs).
+const ROBOT_PART: [&str; 6] = ["x", "y", "cos", "sin", "speed", "turn_rate"];
+const REGION_PART: [&str; 4] = ["x", "y", "half_width", "half_height"];
+const CIRCLE_PART: [&str; 3] = ["x", "y", "radius"];
+const FLOOR_PART: [&str; 5] = ["normal_x", "normal_y", "robot_side", "mu_slippery", "mu_rough"];
+const BUDGET_PART: [&str; 3] = ["on", "factor", "left"];
+const BOX_REGION_PART: [&str; 10] = ["x", "y", "cos", "sin", "mass", "side", "mu", "goal_x", "goal_y", "fit"];
+const BOX_CIRCLE_PART: [&str; 9] = ["x", "y", "cos", "sin", "mass", "side", "mu", "to_edge", "fit"];
+
+/// Budget ratios in the observation are clipped to [0, this] (and are this without a budget).
+pub const BUDGET_RATIO_CAP: f64 = 4.0;
 
 /// One env of a task.
 pub struct Env {
+    /// The task as given (a drawn layout draws `cfg` from it at every reset).
+    task: TaskConfig,
+    /// The scene of the current episode.
     cfg: TaskConfig,
     scene: Scene,
     world: Option<World>,
@@ -39,49 +95,71 @@ pub struct Env {
     configuration: usize,
     /// The heading of the robot's start (before start noise), for the robot-frame observation.
     start_heading: f64,
+    /// The episode's energy budget (J).
+    budget: Option<f64>,
+    /// The scene's least energy at the start (J), and each box's.
+    least: f64,
+    box_least: [f64; MAX_BOXES],
 }
 
 impl Env {
     /// An env of a validated task with a cost variant.
-    pub fn new(cfg: TaskConfig, variant: CostVariant) -> Result<Env, Error> {
-        cfg.validate()?;
-        let order = cfg.observation_order();
-        let heaviest = *order.last().unwrap_or(&0);
-        let n = cfg.boxes.len();
-        let normaliser = Normaliser::new(variant, cfg.fixed_bounds);
-        Ok(Env {
-            obs: vec![0.0; 4 * (1 + n)],
+    pub fn new(task: TaskConfig, variant: CostVariant) -> Result<Env, Error> {
+        task.validate()?;
+        let cfg = match &task.layout {
+            Layout::Drawn { scenes } => scenes.draw_seeded(&task, 0)?,
+            _ => task.clone(),
+        };
+        let normaliser = Normaliser::new(variant, task.fixed_bounds);
+        let mut env = Env {
+            obs: vec![0.0; observation_size(&cfg)],
             scene: cfg.scene(),
+            order: cfg.observation_order(),
+            heaviest: 0,
             cfg,
+            task,
             world: None,
             normaliser,
             rng: SeededRng::seed_from_u64(0),
-            order,
             steps: 0,
             collisions: 0,
             over: true,
             episode_energy: StepEnergy::default(),
             recorder: Recorder::default(),
             digest: Fnv1a::default(),
-            heaviest,
             configuration: 0,
             start_heading: 0.0,
-        })
+            budget: None,
+            least: f64::NAN,
+            box_least: [f64::NAN; MAX_BOXES],
+        };
+        env.heaviest = *env.order.last().unwrap_or(&0);
+        Ok(env)
     }
 
-    /// An env of a task by name (`friction`, `mass`) with its defaults.
+    /// An env of a task by name (`friction`, `mass`, `mass-near`) with its defaults.
     pub fn named(task: &str, variant: CostVariant) -> Result<Env, Error> {
         Env::new(TaskConfig::named(task)?, variant)
     }
 
-    /// The task.
+    /// The scene of the current episode (of a drawn layout: the scene drawn at the last reset).
     pub fn config(&self) -> &TaskConfig {
         &self.cfg
+    }
+
+    /// The task as given (with its drawn layout, if it has one).
+    pub fn task(&self) -> &TaskConfig {
+        &self.task
     }
 
     /// Length of the observation vector.
     pub fn observation_size(&self) -> usize {
         self.obs.len()
+    }
+
+    /// The names of the observation's components, in order (what a policy file records).
+    pub fn observation_names(&self) -> Vec<String> {
+        observation_names(&self.cfg)
     }
 
     /// Number of discrete actions.
@@ -105,6 +183,36 @@ impl Env {
         }
         self.normaliser = n;
         Ok(())
+    }
+
+    /// Sets the energy budget rule, for this episode (a factor counts the least energy at its
+    /// start) and the next ones. Invalid rules are refused, naming the field.
+    pub fn set_budget(&mut self, rule: BudgetRule) -> Result<(), Error> {
+        rule.validate()?;
+        self.task.budget = rule;
+        self.cfg.budget = rule;
+        if self.world.is_some() {
+            self.budget = rule.joules(self.least, &mut self.rng);
+            self.recorder.summary.budget = self.budget;
+            self.write_obs();
+        }
+        Ok(())
+    }
+
+    /// The energy budget of the current episode (J), if it has one.
+    pub fn budget(&self) -> Option<f64> {
+        self.budget
+    }
+
+    /// The scene's least pushing energy at the start of the episode (J; NaN before a reset).
+    pub fn least_energy(&self) -> f64 {
+        self.least
+    }
+
+    /// Each box's least energy at the start of the episode (J, config order; see
+    /// [`box_energy_to_go`]).
+    pub fn box_least_energies(&self) -> &[f64] {
+        &self.box_least[..self.cfg.boxes.len()]
     }
 
     /// The world (after the first reset).
@@ -149,7 +257,8 @@ impl Env {
         self.over
     }
 
-    /// Starts an episode: a random configuration of the layout (or the fixed starts).
+    /// Starts an episode: a random configuration of the layout (or the fixed starts, or a drawn
+    /// scene).
     pub fn reset(&mut self, seed: u64) -> Result<&[f32], Error> {
         self.reset_with(seed, None)
     }
@@ -157,6 +266,18 @@ impl Env {
     /// Starts an episode in a given configuration of a turned layout (`None`: drawn at random).
     pub fn reset_with(&mut self, seed: u64, configuration: Option<usize>) -> Result<&[f32], Error> {
         self.rng = SeededRng::seed_from_u64(seed);
+        if let Layout::Drawn { scenes } = &self.task.layout {
+            if let Some(i) = configuration {
+                return Err(Error::invalid(
+                    "configuration",
+                    format!("{i} given, but a drawn layout has no numbered configurations"),
+                ));
+            }
+            self.cfg = scenes.draw(&self.task, &mut self.rng)?;
+            self.scene = self.cfg.scene();
+            self.order = self.cfg.observation_order();
+            self.heaviest = *self.order.last().unwrap_or(&0);
+        }
         let count = self.cfg.configuration_count();
         let (index, (robot, mut boxes)) = match (&self.cfg.layout, configuration) {
             (Layout::RandomTurn, None) => {
@@ -177,6 +298,7 @@ impl Env {
                 (i, self.cfg.configuration(i)?)
             }
         };
+        let index = if matches!(self.task.layout, Layout::Drawn { .. }) { usize::MAX } else { index };
         self.start_heading = robot.angle;
         let mut robot = robot;
         let noise = self.cfg.start_noise;
@@ -196,16 +318,27 @@ impl Env {
                 }
             }
         }
-        self.world = Some(World::new(&self.scene, &robot, &boxes));
+        let world = World::new(&self.scene, &robot, &boxes);
+        let (fps, n) = footprints(&world);
+        self.least = energy_to_go(&self.cfg, &fps[..n]);
+        self.box_least = [f64::NAN; MAX_BOXES];
+        for i in 0..n {
+            self.box_least[i] = box_energy_to_go(&self.cfg, &fps[..n], i);
+        }
+        self.budget = self.cfg.budget.joules(self.least, &mut self.rng);
+        self.world = Some(world);
         self.configuration = index;
         self.steps = 0;
         self.collisions = 0;
         self.over = false;
         self.episode_energy = StepEnergy::default();
-        let n = self.cfg.boxes.len();
         self.recorder.clear(n, self.cfg.max_steps as usize + 1);
-        self.recorder.summary.configuration = index;
-        self.recorder.summary.alpha = f64::NAN;
+        let s = &mut self.recorder.summary;
+        s.configuration = index;
+        s.alpha = f64::NAN;
+        s.rough_path = if self.cfg.floor.is_banded() { 0.0 } else { f64::NAN };
+        s.least_energy = self.least;
+        s.budget = self.budget;
         self.write_obs();
         self.record_positions();
         self.digest = Fnv1a::default();
@@ -215,25 +348,134 @@ impl Env {
 
     fn write_obs(&mut self) {
         let Some(w) = &self.world else { return };
-        w.write_poses(&self.order, &mut self.obs);
-        if self.cfg.observation == ObservationFrame::Robot {
-            // From world poses to the robot's frame (f32 throughout, as the world poses are).
-            let (rx, ry, c, s) = (self.obs[0], self.obs[1], self.obs[2], self.obs[3]);
-            let local = |x: f32, y: f32| {
-                let (dx, dy) = (x - rx, y - ry);
-                (c * dx + s * dy, -s * dx + c * dy)
-            };
-            let (c0, s0) = (libm::cos(self.start_heading) as f32, libm::sin(self.start_heading) as f32);
-            // The reference point: the goal circle's centre (the robot's start unless moved).
-            let centre = self.cfg.circle_centre();
-            let (sx, sy) = local(centre.x as f32, centre.y as f32);
-            self.obs[..4].copy_from_slice(&[sx, sy, c * c0 + s * s0, s * c0 - c * s0]);
-            for k in 1..self.obs.len() / 4 {
-                let b = &mut self.obs[4 * k..4 * k + 4];
-                let (x, y) = local(b[0], b[1]);
-                let (bc, bs) = (b[2], b[3]);
-                b.copy_from_slice(&[x, y, bc * c + bs * s, bs * c - bc * s]);
+        match self.cfg.observation {
+            ObservationFrame::World => w.write_poses(&self.order, &mut self.obs),
+            ObservationFrame::Robot => {
+                w.write_poses(&self.order, &mut self.obs);
+                self.turn_into_robot_frame();
             }
+            ObservationFrame::Scene => self.write_scene_obs(),
+        }
+    }
+
+    /// The world poses of the observation turned into the robot frame (f32 throughout, as the
+    /// world poses are).
+    fn turn_into_robot_frame(&mut self) {
+        let (rx, ry, c, s) = (self.obs[0], self.obs[1], self.obs[2], self.obs[3]);
+        let local = |x: f32, y: f32| {
+            let (dx, dy) = (x - rx, y - ry);
+            (c * dx + s * dy, -s * dx + c * dy)
+        };
+        let (c0, s0) = (libm::cos(self.start_heading) as f32, libm::sin(self.start_heading) as f32);
+        // The reference point: the goal circle's centre (the robot's start unless moved).
+        let centre = self.cfg.circle_centre();
+        let (sx, sy) = local(centre.x as f32, centre.y as f32);
+        self.obs[..4].copy_from_slice(&[sx, sy, c * c0 + s * s0, s * c0 - c * s0]);
+        for k in 1..self.obs.len() / 4 {
+            let b = &mut self.obs[4 * k..4 * k + 4];
+            let (x, y) = local(b[0], b[1]);
+            let (bc, bs) = (b[2], b[3]);
+            b.copy_from_slice(&[x, y, bc * c + bs * s, bs * c - bc * s]);
+        }
+    }
+
+    /// The scene observation (the module docs list it).
+    fn write_scene_obs(&mut self) {
+        let Some(w) = &self.world else { return };
+        let cfg = &self.cfg;
+        let (rp, heading) = w.robot_pose();
+        let (c, s) = (libm::cos(heading), libm::sin(heading));
+        let turn = |v: DVec2| DVec2::new(c * v.x + s * v.y, -s * v.x + c * v.y);
+        let local = |p: DVec2| turn(p - rp);
+        let (vel, omega) = w.robot_velocity();
+        let mut out = [0.0f64; 64];
+        let mut k = 0;
+        let mut put = |x: f64| {
+            out[k] = x;
+            k += 1;
+        };
+        for x in [rp.x, rp.y, c, s, vel.dot(DVec2::new(c, s)), omega] {
+            put(x);
+        }
+        match cfg.goal {
+            Goal::Region { region } => {
+                let centre =
+                    DVec2::new(0.5 * (region.x_min + region.x_max), 0.5 * (region.y_min + region.y_max));
+                let g = local(centre);
+                for x in [g.x, g.y, 0.5 * (region.x_max - region.x_min), 0.5 * (region.y_max - region.y_min)]
+                {
+                    put(x);
+                }
+            }
+            Goal::LeaveCircle { radius, .. } => {
+                let g = local(cfg.circle_centre());
+                for x in [g.x, g.y, radius] {
+                    put(x);
+                }
+            }
+        }
+        let floor = &cfg.floor;
+        let (n, _) = floor.line();
+        let (lo, hi) = floor.mu_range();
+        // The normal from the slippery band to the rough one, and distances along it.
+        let sign = if !floor.is_banded() {
+            0.0
+        } else if floor.mu_below <= floor.mu_above {
+            1.0
+        } else {
+            -1.0
+        };
+        let nl = turn(n * sign);
+        for x in [nl.x, nl.y, sign * floor.side(rp), lo, hi] {
+            put(x);
+        }
+        let cap = BUDGET_RATIO_CAP;
+        let ratio = |joules: f64, of: f64| if of > 1e-9 { (joules / of).clamp(0.0, cap) } else { cap };
+        let left = self.budget.map(|b| b - self.episode_energy.pushing);
+        match (self.budget, left) {
+            (Some(b), Some(l)) => {
+                for x in [1.0, ratio(b, self.least), ratio(l, self.least)] {
+                    put(x);
+                }
+            }
+            _ => {
+                for x in [0.0, cap, cap] {
+                    put(x);
+                }
+            }
+        }
+        for &i in &self.order {
+            let (p, a) = w.box_pose(i);
+            let fp = w.footprint(i);
+            let q = local(p);
+            let rel = a - heading;
+            for x in [
+                q.x,
+                q.y,
+                libm::cos(rel),
+                libm::sin(rel),
+                cfg.boxes[i].mass,
+                sign * floor.side(p),
+                floor.mean_mu(&fp),
+            ] {
+                put(x);
+            }
+            match cfg.goal {
+                Goal::Region { region } => {
+                    let near = DVec2::new(
+                        p.x.clamp(region.x_min, region.x_max),
+                        p.y.clamp(region.y_min, region.y_max),
+                    );
+                    let g = turn(near - p);
+                    put(g.x);
+                    put(g.y);
+                }
+                Goal::LeaveCircle { radius, .. } => put(radius - (p - cfg.circle_centre()).length()),
+            }
+            put(left.map_or(cap, |l| ratio(l, self.box_least[i])));
+        }
+        for (o, x) in self.obs.iter_mut().zip(&out[..k]) {
+            *o = *x as f32;
         }
     }
 
@@ -264,20 +506,27 @@ impl Env {
         self.episode_energy.pushing += m.energy.pushing;
         self.episode_energy.exact += m.energy.exact;
         self.episode_energy.robot += m.energy.robot;
-        let (success, pushed_out) = self.success();
-        let r = self.reward(&m, success);
+        let over_budget = self.budget.is_some_and(|b| self.episode_energy.pushing > b);
+        let (reached, pushed_out) = self.success();
+        let success = reached && !over_budget;
+        let r = self.reward(&m, success, over_budget);
         let world = self.world.as_ref().expect("checked above");
-        let shaping = if self.cfg.shaping > 0.0 {
-            let (fps, n) = footprints(world);
-            self.cfg.shaping * (m.to_go_before - distance_to_go(&self.cfg, &fps[..n]))
-        } else {
-            0.0
-        };
+        let (fps, n) = footprints(world);
+        let mut shaping = 0.0;
+        if self.cfg.shaping > 0.0 {
+            shaping += self.cfg.shaping * (m.to_go_before - distance_to_go(&self.cfg, &fps[..n]));
+        }
+        if self.cfg.approach_shaping > 0.0 {
+            let robot = world.robot_pose().0;
+            shaping +=
+                self.cfg.approach_shaping * (m.work_before - distance_to_work(&self.cfg, robot, &fps[..n]));
+        }
         let collided_out = self.collisions > self.cfg.max_collisions;
-        let terminated = success || collided_out;
+        let terminated = success || collided_out || over_budget;
         let truncated = !terminated && self.steps >= self.cfg.max_steps;
         self.over = terminated || truncated;
-        self.record(&r, success, collided_out, pushed_out);
+        self.record(&r, success, collided_out, if success { pushed_out } else { None });
+        self.recorder.summary.over_budget = over_budget;
         let info = Info {
             step: self.steps,
             pushing_energy: m.energy.pushing,
@@ -289,6 +538,7 @@ impl Env {
             collision: m.collision,
             collisions: self.collisions,
             success,
+            over_budget,
             case: r.case,
             shaping,
         };
@@ -303,7 +553,8 @@ impl Env {
     }
 
     /// Phase 1: steps the physics and measures the step: the energies, whether the robot pushed a
-    /// box, whether it was a collision step, and the box paths.
+    /// box, whether it was a collision step, and the box paths (on the slippery band by the share
+    /// of the footprint there, averaged over the step's two ends).
     fn measure(&mut self, action: Action) -> Measured {
         let cfg = &self.cfg;
         let world = self.world.as_mut().expect("stepped after reset");
@@ -314,6 +565,11 @@ impl Env {
             *fp = world.footprint(i);
         }
         let to_go_before = if cfg.shaping > 0.0 { distance_to_go(cfg, &start_fp[..n]) } else { 0.0 };
+        let work_before = if cfg.approach_shaping > 0.0 {
+            distance_to_work(cfg, world.robot_pose().0, &start_fp[..n])
+        } else {
+            0.0
+        };
         let phys = world.step(cfg.robot.command(action), cfg.substeps);
         let mut energy = StepEnergy { robot: phys.robot_work, ..StepEnergy::default() };
         let mut pushing = false;
@@ -326,19 +582,21 @@ impl Env {
                 // E(t) uses the area-weighted mu under the box, averaged over the step's two ends.
                 let mu = 0.5 * (cfg.floor.mean_mu(start) + cfg.floor.mean_mu(&end));
                 energy.pushing += pushing_energy(mu, b.mass, b.size_x, b.size_y, dx, st.rotation);
+                let share = 0.5 * (cfg.floor.slippery_share(start) + cfg.floor.slippery_share(&end));
+                self.recorder.slippery_length[i] += dx * share;
             }
             energy.exact += st.exact_work;
             pushing |=
                 st.pushed && footprint_travel(b.size_x, b.size_y, dx, st.rotation) >= cfg.min_push_travel;
             box_collision |= st.hit_wall || st.hit_box;
             self.recorder.path_length[i] += dx;
-            self.recorder.low_band_length[i] += low_band_part(start.centre, end.centre, cfg.floor.split_y);
         }
         let collision = phys.robot_hit || (cfg.box_contacts_collide && box_collision);
-        Measured { energy, pushing, collision, to_go_before }
+        Measured { energy, pushing, collision, to_go_before, work_before }
     }
 
-    /// Phase 2: has the episode succeeded, and which box left the circle (leave-the-circle tasks)?
+    /// Phase 2: has the goal been reached, and which box left the circle (leave-the-circle
+    /// tasks)?
     fn success(&self) -> (bool, Option<usize>) {
         let world = self.world.as_ref().expect("stepped after reset");
         match self.cfg.goal {
@@ -358,13 +616,16 @@ impl Env {
         }
     }
 
-    /// Phase 3: the reward of the paper's equations, and the costs c(t) and (on success) c(tau).
-    /// Every step's energy enters the running bounds, whatever its case.
-    fn reward(&mut self, m: &Measured, success: bool) -> Rewarded {
+    /// Phase 3: the reward of the paper's equations (or of spending more than the budget), and
+    /// the costs c(t) and (on success) c(tau). Every step's energy enters the running bounds,
+    /// whatever its case.
+    fn reward(&mut self, m: &Measured, success: bool, over_budget: bool) -> Rewarded {
         let variant = self.normaliser.variant;
         let step_cost = self.normaliser.step_cost(variant.energy(&m.energy));
         let mut episode_cost = None;
-        let (reward, case) = if success {
+        let (reward, case) = if over_budget {
+            (self.cfg.over_budget_reward, RewardCase::OverBudget)
+        } else if success {
             match self.cfg.reward {
                 RewardRule::StepCost { success, .. } => (success, RewardCase::Success),
                 RewardRule::EpisodeCost { success } => {
@@ -396,6 +657,7 @@ impl Env {
         self.record_positions();
         self.digest.add_f32s(&self.obs);
         let alpha = self.recorder.alpha(0);
+        let rough = self.recorder.rough_length(0);
         let s = &mut self.recorder.summary;
         s.steps = self.steps;
         s.episode_return += r.reward;
@@ -406,10 +668,62 @@ impl Env {
         s.exact_work = self.episode_energy.exact;
         s.robot_energy = self.episode_energy.robot;
         s.alpha = alpha;
+        s.rough_path = rough;
         s.pushed_out = pushed_out;
         s.heavy_chosen = pushed_out.map(|i| i == self.heaviest);
         s.episode_cost = r.episode_cost;
     }
+}
+
+/// The length of a task's observation.
+pub fn observation_size(cfg: &TaskConfig) -> usize {
+    let n = cfg.boxes.len();
+    match cfg.observation {
+        ObservationFrame::World | ObservationFrame::Robot => 4 * (1 + n),
+        ObservationFrame::Scene => match cfg.goal {
+            Goal::Region { .. } => {
+                ROBOT_PART.len()
+                    + REGION_PART.len()
+                    + FLOOR_PART.len()
+                    + BUDGET_PART.len()
+                    + n * BOX_REGION_PART.len()
+            }
+            Goal::LeaveCircle { .. } => {
+                ROBOT_PART.len()
+                    + CIRCLE_PART.len()
+                    + FLOOR_PART.len()
+                    + BUDGET_PART.len()
+                    + n * BOX_CIRCLE_PART.len()
+            }
+        },
+    }
+}
+
+/// The names of a task's observation components, in order: `part.component`, boxes numbered by
+/// observation slot (lightest first).
+pub fn observation_names(cfg: &TaskConfig) -> Vec<String> {
+    let n = cfg.boxes.len();
+    let mut names = vec![];
+    let mut part = |p: &str, cs: &[&str]| names.extend(cs.iter().map(|c| format!("{p}.{c}")));
+    match cfg.observation {
+        ObservationFrame::World | ObservationFrame::Robot => {
+            part("robot", &["x", "y", "cos", "sin"]);
+            for i in 0..n {
+                part(&format!("box{i}"), &["x", "y", "cos", "sin"]);
+            }
+        }
+        ObservationFrame::Scene => {
+            part("robot", &ROBOT_PART);
+            let region = matches!(cfg.goal, Goal::Region { .. });
+            part("goal", if region { &REGION_PART } else { &CIRCLE_PART });
+            part("floor", &FLOOR_PART);
+            part("budget", &BUDGET_PART);
+            for i in 0..n {
+                part(&format!("box{i}"), if region { &BOX_REGION_PART } else { &BOX_CIRCLE_PART });
+            }
+        }
+    }
+    names
 }
 
 /// The footprints of a world's boxes (the first `n` of the array), without allocating.
@@ -428,6 +742,7 @@ struct Measured {
     pushing: bool,
     collision: bool,
     to_go_before: f64,
+    work_before: f64,
 }
 
 /// What the reward phase of a step gave.

@@ -3,7 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::DVec2;
 use crate::task::cost::{EnergyKind, StepEnergy};
 
 /// A compact summary of a finished episode (no allocation).
@@ -31,9 +30,23 @@ pub struct EpisodeSummary {
     /// Total robot energy (J).
     #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub robot_energy: f64,
-    /// Box 0's path on the low-friction band over its whole path (NaN if it never moved).
+    /// alpha(tau): the share of box 0's path on the lower-mu band, by the share of its footprint
+    /// there (NaN if it never moved or the floor has one mu).
     #[serde(deserialize_with = "crate::math::nan_or_f64")]
     pub alpha: f64,
+    /// Box 0's path on the rougher band (m), by the share of its footprint there (NaN on a floor of
+    /// one mu).
+    #[serde(default = "crate::math::nan", deserialize_with = "crate::math::nan_or_f64")]
+    pub rough_path: f64,
+    /// The least pushing energy of the scene at the start (J): [`crate::task::to_go::energy_to_go`].
+    #[serde(default = "crate::math::nan", deserialize_with = "crate::math::nan_or_f64")]
+    pub least_energy: f64,
+    /// The episode's energy budget (J), if it had one.
+    #[serde(default)]
+    pub budget: Option<f64>,
+    /// Did the episode end by spending more pushing energy than its budget?
+    #[serde(default)]
+    pub over_budget: bool,
     /// On success in a leave-the-circle task, the box (config index) that left.
     pub pushed_out: Option<usize>,
     /// Was the box that left the heaviest one?
@@ -53,8 +66,8 @@ pub struct Recorder {
     pub box_paths: Vec<Vec<[f32; 2]>>,
     /// Each box's path length (m).
     pub path_length: Vec<f64>,
-    /// Each box's path length on the low-friction band (m).
-    pub low_band_length: Vec<f64>,
+    /// Each box's path length on the lower-mu band (m), by the share of its footprint there.
+    pub slippery_length: Vec<f64>,
 }
 
 impl EpisodeSummary {
@@ -76,31 +89,22 @@ impl Recorder {
         }
         self.path_length.clear();
         self.path_length.resize(boxes, 0.0);
-        self.low_band_length.clear();
-        self.low_band_length.resize(boxes, 0.0);
+        self.slippery_length.clear();
+        self.slippery_length.resize(boxes, 0.0);
     }
 
-    /// alpha(tau) of box `i`: path length on the low band over the whole path (NaN if none).
+    /// alpha(tau) of box `i`: its path length on the lower-mu band over its whole path (NaN if it
+    /// never moved, or on a floor of one mu, where the slippery length is NaN).
     pub fn alpha(&self, i: usize) -> f64 {
         if self.path_length[i] > 0.0 {
-            self.low_band_length[i] / self.path_length[i]
+            self.slippery_length[i] / self.path_length[i]
         } else {
             f64::NAN
         }
     }
-}
 
-/// Length of the part of segment a-b with y < split.
-pub(crate) fn low_band_part(a: DVec2, b: DVec2, split: f64) -> f64 {
-    let len = (b - a).length();
-    let (la, lb) = (a.y < split, b.y < split);
-    match (la, lb) {
-        (true, true) => len,
-        (false, false) => 0.0,
-        _ => {
-            let t = (split - a.y) / (b.y - a.y);
-            let frac = if la { t } else { 1.0 - t };
-            len * frac.clamp(0.0, 1.0)
-        }
+    /// Box `i`'s path length on the rougher band (m; NaN on a floor of one mu).
+    pub fn rough_length(&self, i: usize) -> f64 {
+        self.path_length[i] - self.slippery_length[i]
     }
 }

@@ -6,12 +6,13 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::eval::{evaluate_file, EvalOptions, EvalReport};
+use crate::eval::{evaluate_file, EnergyBudget, EvalOptions, EvalReport};
 use crate::io::fs::write_atomically;
 use crate::rl::ppo::{BudgetConfig, UpdateStats};
 use crate::task::config::ObservationFrame;
 use crate::task::cost::{CostVariant, EnergyKind};
-use crate::train::{Recipe, START_NOISE};
+use crate::task::START_NOISE;
+use crate::train::Recipe;
 
 /// The grid's budget of compute: which cells it has and how long each trains.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -200,7 +201,7 @@ pub fn run_cell(cell: &Cell, budget: &Budget, runs: &Path) -> Result<Run, Error>
         episodes: budget.episodes,
         seed: 1000,
         start_noise: START_NOISE,
-        budget: cell.energy_budget.map(|b| (b, EnergyKind::Pushing)),
+        budget: cell.energy_budget.map(|joules| EnergyBudget { joules, energy: EnergyKind::Pushing }),
         ..EvalOptions::default()
     };
     let report = evaluate_file(&trained.file, &opts)?;

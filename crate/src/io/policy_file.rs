@@ -7,12 +7,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::env::pushing::{observation_names as task_observation_names, observation_size};
 use crate::env::Env;
 use crate::error::Error;
 use crate::rl::policy::Policy;
 use crate::rl::ppo::{PpoConfig, Trainer};
 use crate::sim::robot::Action;
-use crate::task::config::{TaskConfig, TASK_VERSION};
+use crate::task::config::{TaskConfig, OLDEST_SAME_PHYSICS, TASK_VERSION};
 use crate::task::cost::{CostVariant, Normaliser};
 
 /// The `format` field of every policy file.
@@ -80,17 +81,6 @@ pub struct PolicyFile {
     pub training: Training,
 }
 
-/// Names of the observation components of a task with `boxes` boxes.
-pub fn observation_names(boxes: usize) -> Vec<String> {
-    let mut names = vec![];
-    for part in core::iter::once("robot".to_string()).chain((0..boxes).map(|i| format!("box{i}"))) {
-        for c in ["x", "y", "cos", "sin"] {
-            names.push(format!("{part}.{c}"));
-        }
-    }
-    names
-}
-
 /// Names of the robot's actions.
 pub fn action_names() -> Vec<String> {
     Action::ALL.iter().map(|a| a.name().to_string()).collect()
@@ -112,7 +102,7 @@ impl PolicyFile {
             task: task.name.clone(),
             cost: Some(cost),
             task_config: Some(task.clone()),
-            observation: observation_names(task.boxes.len()),
+            observation: task_observation_names(task),
             actions: action_names(),
             architecture: Architecture { hidden: state.config.hidden.clone(), activation: "tanh".into() },
             policy: state.policy.clone(),
@@ -168,12 +158,12 @@ impl PolicyFile {
                 format!("{} is not supported (this build reads {VERSION})", self.version),
             ));
         }
-        if self.task_version != TASK_VERSION {
+        if !(OLDEST_SAME_PHYSICS..=TASK_VERSION).contains(&self.task_version) {
             return Err(Error::invalid(
                 "task_version",
                 format!(
-                    "{} is not this build's task version {TASK_VERSION}: the physics differ; retrain \
-                     with: {}",
+                    "{} is not among this build's task versions {OLDEST_SAME_PHYSICS} to {TASK_VERSION}: \
+                     the physics differ; retrain with: {}",
                     self.task_version, self.command
                 ),
             ));
@@ -228,13 +218,26 @@ impl PolicyFile {
                 format!("is \"{}\" but the file's task is \"{}\"", cfg.name, self.task),
             ));
         }
-        let expected = 4 * (1 + cfg.boxes.len());
+        let expected = observation_size(cfg);
         if self.policy.observation_size() != expected {
             return Err(Error::invalid(
                 "policy",
                 format!(
                     "takes {} observations, but the task gives {expected}",
                     self.policy.observation_size()
+                ),
+            ));
+        }
+        let names = task_observation_names(cfg);
+        if self.observation != names {
+            let at = self.observation.iter().zip(&names).position(|(a, b)| a != b).unwrap_or(0);
+            return Err(Error::invalid(
+                "observation",
+                format!(
+                    "component {at} is \"{}\", but the task's observation has \"{}\" there: the file was \
+                     written for another observation layout",
+                    self.observation.get(at).map_or("", |s| s.as_str()),
+                    names.get(at).map_or("", |s| s.as_str())
                 ),
             ));
         }
@@ -300,7 +303,7 @@ mod tests {
             task: "friction".into(),
             cost: Some(CostVariant::PushingRunning),
             task_config: Some(cfg.clone()),
-            observation: observation_names(1),
+            observation: task_observation_names(&cfg),
             actions: action_names(),
             architecture: Architecture { hidden: vec![16, 16], activation: "tanh".into() },
             policy,

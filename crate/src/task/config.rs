@@ -5,11 +5,12 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::math::{check_range, DVec2};
+use crate::math::{check_range, DVec2, Range};
 use crate::sim::friction::Floor;
 use crate::sim::geometry::{Pose, Rect};
 use crate::sim::robot::RobotSpec;
 use crate::sim::world::{BoxShape, Obstacle, Scene, MAX_BOXES};
+use crate::task::budget::BudgetRule;
 use crate::task::cost::FixedBounds;
 
 /// A box to push.
@@ -84,6 +85,67 @@ pub enum Layout {
     },
     /// A seeded random heading in [-pi, pi) and a random swap at every reset.
     RandomTurn,
+    /// A scene drawn from a distribution at every reset: floor, masses, starts and goal
+    /// ([`crate::task::scenes`]).
+    Drawn {
+        /// The distribution.
+        scenes: SceneDistribution,
+    },
+}
+
+/// The goal part of a distribution.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "kind", deny_unknown_fields)]
+pub enum GoalDraw {
+    /// A goal region (box 0's centre inside): a rectangle of drawn width and height anywhere in
+    /// the room with a place for the box centre.
+    Region {
+        /// Width and height (m) (default: 0.9 to 2.4; the paper's region is 2.33 x 2.32).
+        size: Range,
+        /// The least distance from box 0's centre to the region (m) (default: 1.0).
+        distance: f64,
+    },
+    /// Leave a circle of fixed radius (exactly one box centre outside), its centre drawn.
+    Circle {
+        /// The circle's radius (m) (default: 1.5, the paper's).
+        radius: f64,
+        /// The x of its centre (m) (default: -1.2 to 1.3: 2.1 m from the walls).
+        centre_x: Range,
+        /// The y of its centre (m) (default: -0.6 to 0.5).
+        centre_y: Range,
+        /// The farthest a box centre starts from the circle's centre (m) (default: 1.2).
+        reach: f64,
+    },
+}
+
+/// The distribution of a task's scenes. Every field is validated ([`SceneDistribution::validate`]);
+/// the defaults ([`SceneDistribution::friction`], [`SceneDistribution::mass`]) cover what the
+/// lab lets a user make.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneDistribution {
+    /// The mu of each band (default: 0.05 to 1.0 for friction, 0.3 to 0.7 for mass).
+    pub mu: Range,
+    /// The share of floors with one mu everywhere (default: 0.1 for friction, 1 for mass).
+    pub uniform_share: f64,
+    /// The share of two-band floors whose band line is vertical (x = const) (default: 0.5).
+    pub vertical_share: f64,
+    /// How close to a wall the band line may lie (m) (default: 0.8).
+    pub line_margin: f64,
+    /// Each box's mass (kg) (default: 5 to 20 for friction, 5 to 100 for mass).
+    pub mass: Range,
+    /// The least gap between a box's footprint and the walls at the start (m) (default: 0.6: the
+    /// robot, 0.5 m across, fits between).
+    pub wall_clearance: f64,
+    /// The least gap between the robot and any box at the start (m) (default: 0.05).
+    pub robot_clearance: f64,
+    /// The goal.
+    pub goal: GoalDraw,
+    /// The share of draws whose robot starts behind a box, facing it, on the line from the goal
+    /// through it (a robot anywhere else is in the distribution too; this only makes the pushing
+    /// itself common early in training) (default: 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub behind_share: f64,
 }
 
 /// Everything that defines a task. Every field is validated by [`TaskConfig::validate`].
@@ -141,6 +203,12 @@ pub struct TaskConfig {
     /// (default: 0, the paper's reward exactly).
     #[serde(default)]
     pub shaping: f64,
+    /// Weight k_r of a second potential-based shaping term, `Phi_r = -k_r x` the distance (m) from
+    /// the robot to box 0 (a goal region) or to the nearest box (a circle): it tells a robot that
+    /// starts anywhere where the work is, as Gymnasium's Pusher rewards the arm's distance to the
+    /// object (default: 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub approach_shaping: f64,
     /// A step counts as the robot pushing a box (the reward's `push` case) only if the robot
     /// touches the box and the box's footprint travels at least this far (m), measured as the
     /// paper's energy measures it: `|dx| + |dtheta| I(X, Y)/(X Y)`. Otherwise a robot that rests
@@ -151,6 +219,13 @@ pub struct TaskConfig {
     /// The frame of the observation (default: world, the paper's).
     #[serde(default)]
     pub observation: ObservationFrame,
+    /// The energy budget of each episode (default: none): a step that takes the episode's pushing
+    /// energy above it ends the episode, unsuccessful ([`crate::task::budget`]).
+    #[serde(default, skip_serializing_if = "BudgetRule::is_none")]
+    pub budget: BudgetRule,
+    /// The reward of the step that takes the episode over its budget (default: -100).
+    #[serde(default = "default_over_budget_reward", skip_serializing_if = "is_default_over_budget_reward")]
+    pub over_budget_reward: f64,
 }
 
 /// The frame in which the observation gives the poses.
@@ -166,17 +241,23 @@ pub enum ObservationFrame {
     /// The same scene turned about the start (the configurations of a turned layout) then gives
     /// the same observations.
     Robot,
+    /// The scene as the robot senses it or is told it, for policies of drawn scenes: the robot's
+    /// frame, the goal, the floor's bands, each box's mass and the energy budget left
+    /// ([`crate::env::pushing`] lists every component).
+    Scene,
 }
 
 impl ObservationFrame {
     /// Every frame.
-    pub const ALL: [ObservationFrame; 2] = [ObservationFrame::World, ObservationFrame::Robot];
+    pub const ALL: [ObservationFrame; 3] =
+        [ObservationFrame::World, ObservationFrame::Robot, ObservationFrame::Scene];
 
     /// The name used on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
             ObservationFrame::World => "world",
             ObservationFrame::Robot => "robot",
+            ObservationFrame::Scene => "scene",
         }
     }
 
@@ -197,10 +278,32 @@ fn default_min_push_travel() -> f64 {
     0.005
 }
 
-/// The version of the task physics (contact model and energies): policy files record it, and a
-/// policy trained on another version is refused. 1: box-floor friction inside the contact solve
-/// (0.2.0); 0: friction applied after the solve (0.1.x).
-pub const TASK_VERSION: u32 = 1;
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+fn default_over_budget_reward() -> f64 {
+    -100.0
+}
+
+fn is_default_over_budget_reward(x: &f64) -> bool {
+    *x == default_over_budget_reward()
+}
+
+/// The version of the tasks: policy files record it, and a policy of a version whose physics
+/// differ is refused. 2: drawn scenes, vertical band lines, the scene observation and energy
+/// budgets as a condition (0.3.0; the physics of version 1 is unchanged, so its files load);
+/// 1: box-floor friction inside the contact solve (0.2.0); 0: friction applied after the solve
+/// (0.1.x).
+pub const TASK_VERSION: u32 = 2;
+
+/// The oldest task version whose physics this build runs unchanged.
+pub const OLDEST_SAME_PHYSICS: u32 = 1;
+
+/// Start noise of training and evaluation in the task's own scenes (m and rad). With a fixed
+/// start and a greedy policy all 30 evaluation episodes would be one episode; a policy trained
+/// without noise reached only 0.63 to 0.87 greedy success on noisy starts (docs/training.md).
+pub const START_NOISE: f64 = 0.05;
 
 /// The room of OpenRooms scene0420_01.
 pub const ROOM: Rect = Rect { x_min: -3.418, x_max: 3.533, y_min: -2.803, y_max: 2.722 };
@@ -237,8 +340,11 @@ impl TaskConfig {
             start_noise: 0.0,
             fixed_bounds: FixedBounds::default(),
             shaping: 0.0,
+            approach_shaping: 0.0,
             min_push_travel: default_min_push_travel(),
             observation: ObservationFrame::World,
+            budget: BudgetRule::None,
+            over_budget_reward: default_over_budget_reward(),
         }
     }
 
@@ -337,7 +443,9 @@ impl TaskConfig {
         let n = self.configuration_count().max(1);
         for i in 0..n {
             let (robot, boxes) = match self.layout {
-                Layout::RandomTurn => (self.robot_start, self.boxes.iter().map(|b| b.start).collect()),
+                Layout::RandomTurn | Layout::Drawn { .. } => {
+                    (self.robot_start, self.boxes.iter().map(|b| b.start).collect())
+                }
                 _ => self.configuration(i)?,
             };
             self.check_starts(&robot, &boxes, 0.0)?;
@@ -360,7 +468,11 @@ impl TaskConfig {
         }
         check_range("floor.mu_below", self.floor.mu_below, 0.0, 10.0)?;
         check_range("floor.mu_above", self.floor.mu_above, 0.0, 10.0)?;
-        check_range("floor.split_y", self.floor.split_y, -100.0, 100.0)
+        check_range("floor.split_y", self.floor.split_y, -100.0, 100.0)?;
+        if let Some(x) = self.floor.split_x {
+            check_range("floor.split_x", x, -100.0, 100.0)?;
+        }
+        Ok(())
     }
 
     fn validate_bodies(&self) -> Result<(), Error> {
@@ -388,6 +500,9 @@ impl TaskConfig {
     }
 
     fn validate_layout(&self) -> Result<(), Error> {
+        if let Layout::Drawn { scenes } = &self.layout {
+            scenes.validate(self)?;
+        }
         if let Layout::Turned { headings, .. } = &self.layout {
             if headings.is_empty() || headings.len() > 64 {
                 return Err(Error::invalid("layout.headings", "must hold 1 to 64 headings"));
@@ -450,9 +565,12 @@ impl TaskConfig {
         }
         check_range("start_noise", self.start_noise, 0.0, 1.0)?;
         check_range("shaping", self.shaping, 0.0, 100.0)?;
+        check_range("approach_shaping", self.approach_shaping, 0.0, 100.0)?;
         check_range("min_push_travel", self.min_push_travel, 0.0, 1.0)?;
         check_range("fixed_bounds.step", self.fixed_bounds.step, 1e-9, 1e9)?;
-        check_range("fixed_bounds.episode", self.fixed_bounds.episode, 1e-9, 1e12)
+        check_range("fixed_bounds.episode", self.fixed_bounds.episode, 1e-9, 1e12)?;
+        self.budget.validate()?;
+        check_range("over_budget_reward", self.over_budget_reward, -1e6, 1e6)
     }
 
     /// Physics substep (s).

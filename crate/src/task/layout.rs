@@ -13,7 +13,7 @@ impl TaskConfig {
         match &self.layout {
             Layout::Fixed => 1,
             Layout::Turned { headings, swap } => (1 + *swap as usize) * headings.len(),
-            Layout::RandomTurn => 0,
+            Layout::RandomTurn | Layout::Drawn { .. } => 0,
         }
     }
 
@@ -59,12 +59,16 @@ impl TaskConfig {
 
     /// This task restricted to one start configuration, as a fixed layout. Beyond the layout's own
     /// configurations, index k gives a further turn of the scene (heading spaced by the golden
-    /// ratio, boxes swapped on odd k), so that any number of configurations can be drawn.
+    /// ratio, boxes swapped on odd k), so that any number of configurations can be drawn; of a
+    /// drawn layout, the scene drawn with seed k.
     pub fn only_configuration(&self, k: usize) -> Result<TaskConfig, Error> {
+        if let Layout::Drawn { scenes } = &self.layout {
+            return scenes.draw_seeded(self, k as u64);
+        }
         let beyond = match &self.layout {
             Layout::Turned { .. } => k >= self.configuration_count(),
             Layout::RandomTurn => true,
-            Layout::Fixed => false,
+            Layout::Fixed | Layout::Drawn { .. } => false,
         };
         let (robot, boxes) = if beyond {
             let h = ((k as f64 * 0.618_033_988_749_895).fract() * 2.0 - 1.0) * core::f64::consts::PI;

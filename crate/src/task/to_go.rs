@@ -1,9 +1,20 @@
 //! What is still to do: the distance and the least energy still needed to reach the goal, from
-//! where the boxes are. The distance is the reward's shaping potential; the energy the potential
-//! of an energy budget's cost shaping.
+//! where the boxes are. The distance is the reward's shaping potential; the least energy is what
+//! an energy budget is measured against (a budget of 1.3 is 1.3 times the scene's least energy at
+//! the start) and the potential of the Lagrangian budget's cost shaping.
+//!
+//! The least energy is the paper's pushing energy E of the cheapest path of pure translation,
+//! ignoring the robot and the other boxes: `m g integral mu_bar ds` over the box centre's path,
+//! where `mu_bar` is the mu averaged over the footprint. On a two-band floor `mu_bar` depends only
+//! on the signed distance u from the band line (constant on each band, linear where the footprint
+//! straddles the line), so the cheapest path obeys Snell's law, `mu_bar sin(phi) = c` along it
+//! (phi from the line's normal), and may run along a line of least mu ("a lane"). The solver below
+//! follows that exactly, in closed form per piece of the floor, for paths that cross the band line
+//! at most once each way or detour to a lane; the tests compare it with Dijkstra on a fine grid.
 
+use crate::math::DVec2;
 use crate::sim::friction::{Floor, GRAVITY};
-use crate::sim::geometry::Footprint;
+use crate::sim::geometry::{Footprint, Rect};
 use crate::task::config::{Goal, TaskConfig};
 
 /// The distance (m) still to go: box 0 to the goal region, or the farthest box to the circle's
@@ -25,41 +36,28 @@ pub fn distance_to_go(cfg: &TaskConfig, footprints: &[Footprint]) -> f64 {
     }
 }
 
-/// The least pushing energy still needed to reach the goal (J): the paper's E of the cheapest
-/// path of pure translation from where the boxes are, ignoring the robot and the other boxes. For a
-/// goal region: box 0 travels horizontally along one row and vertically to it and from it, the row
-/// chosen among its own, the goal's and the rows wholly on either band, each metre charged at the
-/// footprint-averaged mu of its height. For leaving a circle: the cheapest box pushed straight out.
-/// Zero once the goal is reached. A learning aid (the potential of the budget's cost shaping), not
-/// a physical quantity of the episode.
+/// The distance (m) from the robot at `robot` to the box it has to push: box 0 for a goal
+/// region, the nearest box for a circle (the potential of the approach shaping).
+pub fn distance_to_work(cfg: &TaskConfig, robot: DVec2, footprints: &[Footprint]) -> f64 {
+    match cfg.goal {
+        Goal::Region { .. } => footprints.first().map_or(0.0, |fp| (fp.centre - robot).length()),
+        Goal::LeaveCircle { .. } => {
+            footprints.iter().map(|fp| (fp.centre - robot).length()).fold(f64::INFINITY, f64::min).min(1e3)
+        }
+    }
+}
+
+/// The least pushing energy still needed to reach the goal (J), from where the boxes are: for a
+/// goal region, box 0's cheapest path into it; for leaving a circle, the cheapest box pushed
+/// straight out ([`box_energy_to_go`]). Zero once the goal is reached.
 pub fn energy_to_go(cfg: &TaskConfig, footprints: &[Footprint]) -> f64 {
-    let floor = &cfg.floor;
     match cfg.goal {
         Goal::Region { region } => {
             let Some(fp) = footprints.first() else { return 0.0 };
-            let p = fp.centre;
-            if region.contains(p) {
+            if region.contains(fp.centre) {
                 return 0.0;
             }
-            let (s, c) = (libm::sin(fp.angle), libm::cos(fp.angle));
-            let ext = fp.half_x * s.abs() + fp.half_y * c.abs();
-            let mg = cfg.boxes[0].mass * GRAVITY;
-            let dx = (region.x_min - p.x).max(0.0).max(p.x - region.x_max);
-            let inset = (region.y_max - region.y_min).min(2e-3) * 0.5;
-            let y_goal = p.y.clamp(region.y_min + inset, region.y_max - inset);
-            let low = floor.split_y - ext - 1e-3;
-            let high = floor.split_y + ext + 1e-3;
-            let room = &cfg.room;
-            [p.y, y_goal, low, high]
-                .into_iter()
-                .filter(|y| *y > room.y_min + ext && *y < room.y_max - ext)
-                .map(|row| {
-                    mg * (vertical_mu(floor, ext, p.y, row)
-                        + band_mu(floor, ext, row) * dx
-                        + vertical_mu(floor, ext, row, y_goal))
-                })
-                .fold(f64::INFINITY, f64::min)
-                .min(f64::MAX)
+            cfg.boxes[0].mass * GRAVITY * least_mu_length(&cfg.floor, &cfg.room, fp, &region)
         }
         Goal::LeaveCircle { radius, .. } => {
             let o = cfg.circle_centre();
@@ -67,31 +65,463 @@ pub fn energy_to_go(cfg: &TaskConfig, footprints: &[Footprint]) -> f64 {
             if outside == 1 {
                 return 0.0;
             }
-            footprints
-                .iter()
-                .zip(&cfg.boxes)
-                .map(|(fp, b)| {
-                    floor.mean_mu(fp) * b.mass * GRAVITY * (radius - (fp.centre - o).length()).max(0.0)
-                })
-                .fold(f64::INFINITY, f64::min)
+            (0..footprints.len()).map(|i| box_energy_to_go(cfg, footprints, i)).fold(f64::INFINITY, f64::min)
         }
     }
 }
 
-/// The footprint-averaged mu of a box of vertical half-extent `ext` centred at height `y`.
-fn band_mu(floor: &Floor, ext: f64, y: f64) -> f64 {
-    let below = ((floor.split_y - (y - ext)) / (2.0 * ext)).clamp(0.0, 1.0);
-    floor.mu_above + (floor.mu_below - floor.mu_above) * below
+/// The least energy (J) to finish with box `i`: for a goal region, [`energy_to_go`] (only box 0
+/// counts); for leaving a circle, box i pushed straight out along the radius through its centre
+/// (0 if it is already out), the integral of `mu_bar` along that segment.
+pub fn box_energy_to_go(cfg: &TaskConfig, footprints: &[Footprint], i: usize) -> f64 {
+    let Some(fp) = footprints.get(i) else { return f64::INFINITY };
+    match cfg.goal {
+        Goal::Region { .. } if i == 0 => energy_to_go(cfg, footprints),
+        Goal::Region { .. } => f64::INFINITY,
+        Goal::LeaveCircle { radius, .. } => {
+            let o = cfg.circle_centre();
+            let r = fp.centre - o;
+            let d = r.length();
+            if d > radius {
+                return 0.0;
+            }
+            let dir = if d > 0.0 { r * (1.0 / d) } else { DVec2::new(1.0, 0.0) };
+            let exit = o + dir * radius;
+            let medium = Medium::of(&cfg.floor, &cfg.room, fp);
+            let (ua, ub) = (medium.u(fp.centre), medium.u(exit));
+            cfg.boxes[i].mass * GRAVITY * medium.mean_mu(ua, ub) * (radius - d)
+        }
+    }
 }
 
-/// The integral of [`band_mu`] over heights from `a` to `b` (its absolute value): exact, as the
-/// integrand is piecewise linear with corners where the footprint's edges cross the band line.
-fn vertical_mu(floor: &Floor, ext: f64, a: f64, b: f64) -> f64 {
-    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-    let mut cuts = [lo, floor.split_y - ext, floor.split_y + ext, hi];
-    cuts[1] = cuts[1].clamp(lo, hi);
-    cuts[2] = cuts[2].clamp(lo, hi);
-    cuts.windows(2)
-        .map(|w| 0.5 * (band_mu(floor, ext, w[0]) + band_mu(floor, ext, w[1])) * (w[1] - w[0]))
-        .sum()
+/// The integral of `mu_bar` (m) along the cheapest pure translation of `fp` into `region`, inside
+/// the room (`INFINITY` if the region holds no place for the box centre).
+pub fn least_mu_length(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect) -> f64 {
+    let medium = Medium::of(floor, room, fp);
+    let (n, _) = floor.line();
+    let t = DVec2::new(n.y, n.x);
+    let p = fp.centre;
+    let (up, vp) = (medium.u(p), t.dot(p));
+    // The region in (u, v), clipped to where the box centre fits in the room.
+    let (region_u, region_v, room_v) = if floor.split_x.is_some() {
+        ((region.x_min, region.x_max), (region.y_min, region.y_max), (room.y_min, room.y_max))
+    } else {
+        ((region.y_min, region.y_max), (region.x_min, region.x_max), (room.x_min, room.x_max))
+    };
+    let off = floor.line().1;
+    let ulo = (region_u.0 - off).max(medium.lo);
+    let uhi = (region_u.1 - off).min(medium.hi);
+    let ext_t = footprint_extent(fp, t);
+    let vlo = region_v.0.max(room_v.0 + ext_t);
+    let vhi = region_v.1.min(room_v.1 - ext_t);
+    if ulo > uhi || vlo > vhi {
+        return f64::INFINITY;
+    }
+    let d = (vlo - vp).max(0.0).max(vp - vhi);
+    let clamp_q = |u: f64| u.clamp(ulo, uhi);
+    let lanes = [-medium.e, medium.e, medium.lo, medium.hi].map(|u| u.clamp(medium.lo, medium.hi));
+    let monotone = |uq: f64| {
+        let mut legs = Legs::default();
+        medium.push_path(&mut legs, up, uq);
+        legs.cost(d)
+    };
+    // Monotone paths into the region: the place where they end is searched between the corners of
+    // mu_bar (golden section, the cost being unimodal between them).
+    let mut cuts = [ulo, clamp_q(up), clamp_q(-medium.e), clamp_q(medium.e), uhi];
+    cuts.sort_by(f64::total_cmp);
+    let mut best = f64::INFINITY;
+    for w in cuts.windows(2) {
+        best = best.min(golden_min(&monotone, w[0], w[1]));
+    }
+    // Detours to a lane beyond both ends (a cheaper band on the far side), then into the region.
+    for lane in lanes {
+        let uq = clamp_q(lane);
+        let (a, b) = (up.min(uq), up.max(uq));
+        if lane < a || lane > b {
+            let mut legs = Legs::default();
+            medium.push_path(&mut legs, up, lane);
+            medium.push_path(&mut legs, lane, uq);
+            best = best.min(legs.cost(d));
+        }
+    }
+    best
+}
+
+/// The pushing energy (J) of box 0 pushed in a straight line, in pure translation, to the goal
+/// region's nearest point: the path that ignores the floor (NaN for a circle task).
+pub fn straight_energy(cfg: &TaskConfig, fp: &Footprint) -> f64 {
+    let Goal::Region { region } = cfg.goal else { return f64::NAN };
+    let p = fp.centre;
+    let q = DVec2::new(p.x.clamp(region.x_min, region.x_max), p.y.clamp(region.y_min, region.y_max));
+    let medium = Medium::of(&cfg.floor, &cfg.room, fp);
+    cfg.boxes[0].mass * GRAVITY * medium.mean_mu(medium.u(p), medium.u(q)) * (q - p).length()
+}
+
+/// Whether the goal region holds a place where box 0 (at the angle of `fp`) lies wholly on the
+/// lower-mu band (false on a floor of one mu, or for a circle task).
+pub fn slippery_band_reaches_goal(cfg: &TaskConfig, fp: &Footprint) -> bool {
+    let Goal::Region { region } = cfg.goal else { return false };
+    let floor = &cfg.floor;
+    if !floor.is_banded() {
+        return false;
+    }
+    let medium = Medium::of(floor, &cfg.room, fp);
+    let (_, off) = floor.line();
+    let (lo, hi) =
+        if floor.split_x.is_some() { (region.x_min, region.x_max) } else { (region.y_min, region.y_max) };
+    let (ulo, uhi) = ((lo - off).max(medium.lo), (hi - off).min(medium.hi));
+    if floor.mu_below < floor.mu_above {
+        ulo <= uhi && ulo <= -medium.e
+    } else {
+        ulo <= uhi && uhi >= medium.e
+    }
+}
+
+/// The least of `f` over [a, b], by golden-section search (for `f` unimodal there), the ends
+/// included.
+fn golden_min(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let mut best = f(a).min(f(b));
+    if b - a <= 1e-12 {
+        return best;
+    }
+    const R: f64 = 0.618_033_988_749_895;
+    let (mut lo, mut hi) = (a, b);
+    let (mut x1, mut x2) = (hi - R * (hi - lo), lo + R * (hi - lo));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..60 {
+        if f1 <= f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - R * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + R * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    best = best.min(f1).min(f2);
+    best
+}
+
+/// The half-extent of a footprint along a unit direction.
+fn footprint_extent(fp: &Footprint, n: DVec2) -> f64 {
+    let (s, c) = (libm::sin(fp.angle), libm::cos(fp.angle));
+    fp.half_x * (c * n.x + s * n.y).abs() + fp.half_y * (-s * n.x + c * n.y).abs()
+}
+
+/// The floor as a box of one footprint feels it: `mu_bar(u)`, u the signed distance of the
+/// centre from the band line (mu_below for u <= -e, mu_above for u >= e, linear between), with the
+/// range of u where the footprint fits in the room.
+struct Medium {
+    below: f64,
+    above: f64,
+    e: f64,
+    off: f64,
+    n: DVec2,
+    lo: f64,
+    hi: f64,
+}
+
+impl Medium {
+    fn of(floor: &Floor, room: &Rect, fp: &Footprint) -> Medium {
+        let (n, off) = floor.line();
+        let e = footprint_extent(fp, n).max(1e-9);
+        let (rlo, rhi) =
+            if floor.split_x.is_some() { (room.x_min, room.x_max) } else { (room.y_min, room.y_max) };
+        let (lo, hi) = (rlo - off + e, rhi - off - e);
+        let (lo, hi) = if lo <= hi { (lo, hi) } else { (0.5 * (lo + hi), 0.5 * (lo + hi)) };
+        Medium { below: floor.mu_below, above: floor.mu_above, e, off, n, lo, hi }
+    }
+
+    fn u(&self, p: DVec2) -> f64 {
+        self.n.dot(p) - self.off
+    }
+
+    fn mu(&self, u: f64) -> f64 {
+        let below_share = ((self.e - u) / (2.0 * self.e)).clamp(0.0, 1.0);
+        self.above + (self.below - self.above) * below_share
+    }
+
+    /// The mean of `mu_bar` over u from a to b (mu_bar(a) if they agree).
+    fn mean_mu(&self, a: f64, b: f64) -> f64 {
+        let mut legs = Legs::default();
+        self.push_path(&mut legs, a, b);
+        let len: f64 = legs.pieces[..legs.n].iter().map(|p| p.len).sum();
+        if len > 0.0 {
+            legs.pieces[..legs.n].iter().map(|p| 0.5 * (p.mu0 + p.mu1) * p.len).sum::<f64>() / len
+        } else {
+            self.mu(a)
+        }
+    }
+
+    /// Appends the pieces of the floor met going from u = a to u = b.
+    fn push_path(&self, legs: &mut Legs, a: f64, b: f64) {
+        let mut cuts = [a, -self.e, self.e, b];
+        let (lo, hi) = (a.min(b), a.max(b));
+        cuts[1] = cuts[1].clamp(lo, hi);
+        cuts[2] = cuts[2].clamp(lo, hi);
+        if a > b {
+            cuts.swap(1, 2);
+        }
+        for w in cuts.windows(2) {
+            let len = (w[1] - w[0]).abs();
+            if len > 0.0 {
+                legs.push(Piece { len, mu0: self.mu(w[0]), mu1: self.mu(w[1]) });
+            }
+        }
+        if a == b {
+            // No way across the bands: a point, where the path runs along the line.
+            legs.push(Piece { len: 0.0, mu0: self.mu(a), mu1: self.mu(a) });
+        }
+    }
+}
+
+/// A stretch of a path across the bands: its length in u and `mu_bar` at its two ends (linear
+/// between).
+#[derive(Clone, Copy, Default)]
+struct Piece {
+    len: f64,
+    mu0: f64,
+    mu1: f64,
+}
+
+impl Piece {
+    fn is_flat(&self) -> bool {
+        (self.mu1 - self.mu0).abs() <= 1e-12 * self.mu0.abs().max(1e-300)
+    }
+
+    /// The distance along the band line and the cost (integral of mu ds) of crossing this piece
+    /// with Snell's constant `c` (c <= the piece's least mu; infinite distance at c = mu on a flat
+    /// piece).
+    fn crossing(&self, c: f64) -> (f64, f64) {
+        if self.is_flat() {
+            let mu = self.mu0;
+            let s = libm::sqrt((mu * mu - c * c).max(0.0));
+            if s == 0.0 {
+                return if c == 0.0 { (0.0, 0.0) } else { (f64::INFINITY, f64::INFINITY) };
+            }
+            return (self.len * c / s, self.len * mu * mu / s);
+        }
+        let (ml, mh) = (self.mu0.min(self.mu1), self.mu0.max(self.mu1));
+        let slope = (mh - ml) / self.len;
+        let root = |m: f64| libm::sqrt((m * m - c * c).max(0.0));
+        let f = |m: f64| libm::log(m + root(m));
+        let g = |m: f64| 0.5 * m * root(m) + 0.5 * c * c * f(m);
+        let par = if c > 0.0 { c / slope * (f(mh) - f(ml)) } else { 0.0 };
+        (par, (g(mh) - g(ml)) / slope)
+    }
+}
+
+/// The pieces of one path (a few at most: two crossings of the line's strip).
+#[derive(Default)]
+struct Legs {
+    pieces: [Piece; 8],
+    n: usize,
+}
+
+impl Legs {
+    fn push(&mut self, p: Piece) {
+        if self.n < self.pieces.len() {
+            self.pieces[self.n] = p;
+            self.n += 1;
+        }
+    }
+
+    fn crossing(&self, c: f64, skip_flat_at: Option<f64>) -> (f64, f64) {
+        let (mut par, mut cost) = (0.0, 0.0);
+        for p in &self.pieces[..self.n] {
+            if skip_flat_at.is_some_and(|m| p.is_flat() && p.mu0 <= m) {
+                continue;
+            }
+            let (a, b) = p.crossing(c);
+            par += a;
+            cost += b;
+        }
+        (par, cost)
+    }
+
+    /// The least integral of mu ds over paths through these pieces (in order, monotone in u along
+    /// each) that also travel `d` along the band line: Snell's constant c solved for the distance,
+    /// or, when the distance needs more, a run along the pieces of least mu (a lane).
+    fn cost(&self, d: f64) -> f64 {
+        let pieces = &self.pieces[..self.n];
+        let m = pieces.iter().map(|p| p.mu0.min(p.mu1)).fold(f64::INFINITY, f64::min);
+        if !m.is_finite() {
+            return 0.0;
+        }
+        // The flat pieces at the least mu take the run along the lane.
+        let lane: f64 = pieces.iter().filter(|p| p.is_flat() && p.mu0 <= m).map(|p| p.len).sum();
+        let (par_rest, cost_rest) = self.crossing(m, Some(m));
+        if d >= par_rest {
+            return m * libm::hypot(lane, d - par_rest) + cost_rest;
+        }
+        // Bisection on c in [0, m): the distance along the line grows with c.
+        let (mut lo, mut hi) = (0.0, m);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if self.crossing(mid, None).0 < d {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        self.crossing(0.5 * (lo + hi), None).1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::config::ROOM;
+    use rand_xoshiro::rand_core::SeedableRng;
+
+    /// Dijkstra over box-centre positions on a grid of `h` metres with moves of up to `reach` cells
+    /// each way (reach 5: 80 directions, at most 5.7 degrees off any heading, so at most 0.5%
+    /// longer), each move charged the midpoint-rule integral of mu_bar along it: a feasible path,
+    /// so an upper bound a little above the continuous least energy. Paths start with a straight
+    /// move from the exact start to a node near it and end with one into the region.
+    fn dijkstra(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect, h: f64, reach: i64) -> f64 {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        let medium = Medium::of(floor, room, fp);
+        let ext_x = footprint_extent(fp, DVec2::new(1.0, 0.0));
+        let ext_y = footprint_extent(fp, DVec2::new(0.0, 1.0));
+        let (x0, y0) = (room.x_min + ext_x, room.y_min + ext_y);
+        let nx = ((room.x_max - ext_x - x0) / h) as i64 + 1;
+        let ny = ((room.y_max - ext_y - y0) / h) as i64 + 1;
+        let at = |i: i64, j: i64| DVec2::new(x0 + i as f64 * h, y0 + j as f64 * h);
+        let si = ((fp.centre.x - x0) / h).round() as i64;
+        let sj = ((fp.centre.y - y0) / h).round() as i64;
+        let mut dist = vec![f64::INFINITY; (nx * ny) as usize];
+        let mut heap = BinaryHeap::new();
+        // From the exact start straight to each node near it.
+        for i in (si - reach).max(0)..=(si + reach).min(nx - 1) {
+            for j in (sj - reach).max(0)..=(sj + reach).min(ny - 1) {
+                let s = at(i, j);
+                let c = medium.mean_mu(medium.u(fp.centre), medium.u(s)) * (s - fp.centre).length();
+                dist[(j * nx + i) as usize] = c;
+                heap.push((Reverse(c.to_bits()), i, j));
+            }
+        }
+        let mut moves = vec![];
+        for a in -reach..=reach {
+            for b in -reach..=reach {
+                let g = (1..=reach).filter(|k| a % k == 0 && b % k == 0).max().unwrap_or(1);
+                if (a, b) != (0, 0) && g == 1 {
+                    moves.push((a, b));
+                }
+            }
+        }
+        // Each node settled also ends a path by a straight move to the region's nearest point.
+        let mut best = f64::INFINITY;
+        while let Some((Reverse(bits), i, j)) = heap.pop() {
+            let e = f64::from_bits(bits);
+            if e >= best {
+                return best;
+            }
+            if e > dist[(j * nx + i) as usize] {
+                continue;
+            }
+            let p = at(i, j);
+            let q = DVec2::new(p.x.clamp(region.x_min, region.x_max), p.y.clamp(region.y_min, region.y_max));
+            best = best.min(e + medium.mean_mu(medium.u(p), medium.u(q)) * (q - p).length());
+            for &(a, b) in &moves {
+                let (ni, nj) = (i + a, j + b);
+                if ni < 0 || nj < 0 || ni >= nx || nj >= ny {
+                    continue;
+                }
+                let q = at(ni, nj);
+                let (ua, ub) = (medium.u(p), medium.u(q));
+                let mid: f64 = (0..8).map(|k| medium.mu(ua + (ub - ua) * (k as f64 + 0.5) / 8.0)).sum();
+                let c = e + mid / 8.0 * (q - p).length();
+                let slot = &mut dist[(nj * nx + ni) as usize];
+                if c < *slot {
+                    *slot = c;
+                    heap.push((Reverse(c.to_bits()), ni, nj));
+                }
+            }
+        }
+        best
+    }
+
+    fn square(x: f64, y: f64) -> Footprint {
+        Footprint { centre: DVec2::new(x, y), angle: 0.0, half_x: 0.22645, half_y: 0.22645 }
+    }
+
+    #[test]
+    fn the_papers_scene_costs_its_least_energy() {
+        // The paper's friction scene: the closed form against Dijkstra on a 1 cm grid (whose 32
+        // directions, as `python3 scripts/min_energy.py` has them, give 81.2 J: 1.2% above).
+        let cfg = TaskConfig::friction();
+        let fp = square(-1.2, -0.4);
+        let Goal::Region { region } = cfg.goal else { unreachable!() };
+        let exact = 98.0 * least_mu_length(&cfg.floor, &cfg.room, &fp, &region);
+        let grid = 98.0 * dijkstra(&cfg.floor, &cfg.room, &fp, &region, 0.01, 7);
+        assert!(exact <= grid + 1e-9 && exact > 0.995 * grid, "closed form {exact} J, grid {grid} J");
+        assert!((80.0..80.5).contains(&exact), "{exact}");
+        assert_eq!(energy_to_go(&cfg, &[fp]), exact);
+    }
+
+    #[test]
+    fn least_energy_agrees_with_dijkstra_on_drawn_floors() {
+        // Floors of every kind (either band rough, horizontal and vertical lines, one mu), starts
+        // and regions across the room: the closed form is never above the grid's feasible path
+        // and within 1.2% below it (the grid's own excess over the continuous minimum: its
+        // directions, and the start snapped to a node).
+        let mut rng = crate::math::SeededRng::seed_from_u64(11);
+        let mut worst = 0.0f64;
+        for case in 0..40 {
+            let r = |rng: &mut crate::math::SeededRng, lo: f64, hi: f64| {
+                lo + (hi - lo) * crate::math::uniform(rng)
+            };
+            let split = r(&mut rng, -1.5, 1.5);
+            let floor = Floor {
+                mu_below: r(&mut rng, 0.05, 1.0),
+                mu_above: if case % 7 == 0 { 0.4 } else { r(&mut rng, 0.05, 1.0) },
+                split_y: split,
+                split_x: if case % 2 == 0 { Some(split) } else { None },
+            };
+            let floor = if case % 7 == 0 { Floor { mu_below: 0.4, ..floor } } else { floor };
+            let fp = Footprint {
+                centre: DVec2::new(r(&mut rng, -2.8, 2.8), r(&mut rng, -2.2, 2.1)),
+                angle: if case % 3 == 0 { r(&mut rng, -1.5, 1.5) } else { 0.0 },
+                half_x: 0.22645,
+                half_y: 0.22645,
+            };
+            let (cx, cy) = (r(&mut rng, -2.5, 2.6), r(&mut rng, -2.0, 1.9));
+            let (w, h) = (r(&mut rng, 0.6, 1.6), r(&mut rng, 0.6, 1.6));
+            let region =
+                Rect { x_min: cx - w / 2.0, x_max: cx + w / 2.0, y_min: cy - h / 2.0, y_max: cy + h / 2.0 };
+            if region.contains(fp.centre) {
+                continue;
+            }
+            let exact = least_mu_length(&floor, &ROOM, &fp, &region);
+            let grid = dijkstra(&floor, &ROOM, &fp, &region, 0.02, 5);
+            let gap = (grid - exact) / grid;
+            worst = worst.max(gap);
+            assert!(
+                exact <= grid * (1.0 + 1e-9),
+                "case {case}: {exact} above the grid's {grid}: {floor:?} {fp:?} {region:?}"
+            );
+            assert!(
+                gap < 0.012,
+                "case {case}: {exact} is {gap:.4} below the grid's {grid}: {floor:?} {fp:?} {region:?}"
+            );
+        }
+        eprintln!("closed form at most {:.2}% below the grid path", 100.0 * worst);
+    }
+
+    #[test]
+    fn on_one_mu_the_least_energy_is_the_straight_line() {
+        let floor = Floor::uniform(0.5);
+        let fp = square(-1.0, -1.0);
+        let region = Rect { x_min: 1.0, x_max: 2.0, y_min: 1.0, y_max: 2.0 };
+        let e = least_mu_length(&floor, &ROOM, &fp, &region);
+        assert!((e - 0.5 * 8f64.sqrt()).abs() < 1e-9, "{e}");
+        // A region the box cannot enter (a strip along a wall thinner than the box).
+        let thin = Rect { x_min: 3.5, x_max: 3.533, y_min: -1.0, y_max: 1.0 };
+        assert_eq!(least_mu_length(&floor, &ROOM, &fp, &thin), f64::INFINITY);
+    }
 }

@@ -5,4 +5,4 @@ pub mod checkpoint;
 pub mod recipe;
 
 pub use self::checkpoint::Checkpoint;
-pub use self::recipe::{training_shaping, PpoOverrides, Progress, Recipe, Trained, START_NOISE};
+pub use self::recipe::{training_shaping, PpoOverrides, Progress, Recipe, Trained};

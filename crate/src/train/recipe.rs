@@ -8,15 +8,13 @@ use serde::{Deserialize, Serialize};
 use crate::env::Env;
 use crate::error::Error;
 use crate::io::policy_file::PolicyFile;
+use crate::math::check_range;
 use crate::rl::ppo::{BudgetConfig, PpoConfig, Trainer, UpdateStats};
 use crate::sim::robot::DriveModel;
-use crate::task::config::{ObservationFrame, TaskConfig};
+use crate::task::budget::BudgetRule;
+use crate::task::config::SceneDistribution;
+use crate::task::config::{Layout, ObservationFrame, TaskConfig, START_NOISE};
 use crate::task::cost::{CostVariant, EnergyKind};
-
-/// Start noise of training and evaluation (m and rad). With a fixed start and a greedy policy all
-/// 30 evaluation episodes would be one episode; a policy trained without noise reached only 0.63
-/// to 0.87 greedy success on noisy starts (README, *Training*).
-pub const START_NOISE: f64 = 0.05;
 
 /// The mass task's default entropy coefficient. Its reward is sparse (0 until success): a 0.01
 /// bonus kept the policy near uniform (entropy 1.19 of 1.39 after 300k steps, greedy success
@@ -99,6 +97,22 @@ pub struct Recipe {
     /// An energy budget: train the no-cost reward subject to a mean episode energy of at most the
     /// budget (PPO-Lagrangian); the cost variant must then be `none` (default: no budget).
     pub budget: Option<BudgetConfig>,
+    /// Draw every episode's scene from the task's distribution ([`SceneDistribution::for_task`])
+    /// in place of its own starts (default: false).
+    pub drawn_scenes: bool,
+    /// The energy budget of each episode, as a condition the policy sees (with the scene
+    /// observation) and a hard limit (default: none; [`BudgetRule::TRAINING`] draws one per
+    /// episode).
+    pub budget_rule: BudgetRule,
+    /// The reward of the step that spends more than the budget (default: the task's, -100).
+    pub over_budget_reward: Option<f64>,
+    /// The weight of the approach shaping (the robot's distance to the box it must push; default:
+    /// 0).
+    pub approach_shaping: f64,
+    /// With drawn scenes, the share whose robot starts behind a box (default: 0).
+    pub behind_share: f64,
+    /// Episodes have no budget until this fraction of training, then the budget rule (default: 0).
+    pub budget_after: f64,
     /// Threads for rollouts and gradients, 0 for all cores (default: 0; results do not depend on it).
     #[serde(skip)]
     pub threads: usize,
@@ -119,6 +133,12 @@ impl Default for Recipe {
             drive: None,
             ppo: PpoOverrides::default(),
             budget: None,
+            drawn_scenes: false,
+            budget_rule: BudgetRule::None,
+            over_budget_reward: None,
+            approach_shaping: 0.0,
+            behind_share: 0.0,
+            budget_after: 0.0,
             threads: 0,
         }
     }
@@ -149,6 +169,16 @@ impl Recipe {
         let mut task = TaskConfig::named(&self.task)?;
         if let Some(k) = self.configuration {
             task = task.only_configuration(k)?;
+        }
+        if self.drawn_scenes {
+            let mut scenes = SceneDistribution::for_task(&task);
+            scenes.behind_share = self.behind_share;
+            task.layout = Layout::Drawn { scenes };
+        }
+        task.approach_shaping = self.approach_shaping;
+        task.budget = self.budget_rule;
+        if let Some(r) = self.over_budget_reward {
+            task.over_budget_reward = r;
         }
         task.start_noise = self.start_noise;
         task.shaping = self.shaping();
@@ -198,6 +228,11 @@ impl Recipe {
 
     /// Checks the whole recipe: the task, the cost and the PPO settings.
     pub fn validate(&self) -> Result<(), Error> {
+        check_range("budget_after", self.budget_after, 0.0, 1.0)?;
+        check_range("behind_share", self.behind_share, 0.0, 1.0)?;
+        if self.behind_share > 0.0 && !self.drawn_scenes {
+            return Err(Error::invalid("behind_share", "needs drawn scenes"));
+        }
         self.task_config()?;
         self.ppo_config()?;
         if self.budget.is_some() && self.cost != CostVariant::None {
@@ -234,6 +269,24 @@ impl Recipe {
         }
         if let Some(d) = self.drive {
             c += &format!(" --drive {}", d.name());
+        }
+        if self.drawn_scenes {
+            c += " --scenes random";
+        }
+        if self.budget_rule.is_some() {
+            c += &format!(" --budget-rule {}", self.budget_rule.label());
+        }
+        if let Some(r) = self.over_budget_reward {
+            c += &format!(" --over-budget-reward {r}");
+        }
+        if self.approach_shaping != 0.0 {
+            c += &format!(" --approach-shaping {}", self.approach_shaping);
+        }
+        if self.behind_share != 0.0 {
+            c += &format!(" --behind-share {}", self.behind_share);
+        }
+        if self.budget_after != 0.0 {
+            c += &format!(" --budget-after {}", self.budget_after);
         }
         if let Some(b) = &self.budget {
             c += &format!(" --budget {}", b.joules);
@@ -299,11 +352,29 @@ impl Recipe {
         let mut trainer = self.trainer()?;
         let mut history = Vec::new();
         while !trainer.done() {
+            self.stage(&mut trainer)?;
             let s = trainer.update()?;
             progress(&s);
             history.push(s);
         }
         Ok(Trained { file: self.policy_file(&trainer, command)?, history })
+    }
+
+    /// Sets the envs' budget rule for the next update: none before `budget_after` of training,
+    /// the recipe's rule from then on.
+    pub fn stage(&self, trainer: &mut Trainer<Env>) -> Result<(), Error> {
+        if self.budget_after <= 0.0 || self.budget_rule.is_none() {
+            return Ok(());
+        }
+        let state = trainer.state();
+        let progress = state.global_step as f64 / state.config.total_steps as f64;
+        let rule = if progress < self.budget_after { BudgetRule::None } else { self.budget_rule };
+        for env in trainer.envs_mut() {
+            if env.task().budget != rule {
+                env.set_budget(rule)?;
+            }
+        }
+        Ok(())
     }
 }
 

@@ -6,15 +6,15 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use pushwork::eval::{evaluate_file, EvalOptions};
+use pushwork::eval::{evaluate_file, EnergyBudget, EvalOptions, EvalScenes};
 use pushwork::io::fs::write_atomically;
 use pushwork::io::PolicyFile;
 use pushwork::rl::ppo::BudgetConfig;
 use pushwork::rl::ppo::UpdateStats;
 use pushwork::sim::DriveModel;
 use pushwork::task::Edits;
-use pushwork::task::{EnergyKind, ObservationFrame};
-use pushwork::train::{PpoOverrides, Recipe, START_NOISE};
+use pushwork::task::{BudgetRule, EnergyKind, ObservationFrame, START_NOISE};
+use pushwork::train::{PpoOverrides, Recipe};
 use pushwork::{CostVariant, Error};
 use serde_json::json;
 
@@ -123,6 +123,26 @@ struct TrainArgs {
     /// Robot drive: fetch (torque- and power-limited wheels) or servo (holds its speed).
     #[arg(long)]
     drive: Option<String>,
+    /// Scenes: the task's own starts (task) or drawn from its distribution at every reset (random).
+    #[arg(long, default_value = "task")]
+    scenes: String,
+    /// The energy budget of each episode, seen by the policy with --observation scene: none, 90J,
+    /// 1.3x (of the scene's least energy), or drawn:SHARE:MIN-MAX (no budget in SHARE of the
+    /// episodes, else a factor drawn from MIN to MAX).
+    #[arg(long, default_value = "none")]
+    budget_rule: String,
+    /// The reward of the step that spends more than the episode's budget (default -100).
+    #[arg(long)]
+    over_budget_reward: Option<f64>,
+    /// Weight of the approach shaping: the robot's distance to the box it must push (default 0).
+    #[arg(long, default_value_t = 0.0)]
+    approach_shaping: f64,
+    /// With --scenes random: the share of scenes whose robot starts behind a box (default 0).
+    #[arg(long, default_value_t = 0.0)]
+    behind_share: f64,
+    /// Episodes have no budget until this fraction of training (default 0).
+    #[arg(long, default_value_t = 0.0)]
+    budget_after: f64,
 }
 
 impl TrainArgs {
@@ -177,6 +197,12 @@ impl TrainArgs {
             budget,
             observation: self.observation.as_deref().map(ObservationFrame::parse).transpose()?,
             drive: self.drive.as_deref().map(DriveModel::parse).transpose()?,
+            drawn_scenes: parse_scenes(&self.scenes)?,
+            budget_rule: BudgetRule::parse(&self.budget_rule)?,
+            over_budget_reward: self.over_budget_reward,
+            approach_shaping: self.approach_shaping,
+            behind_share: self.behind_share,
+            budget_after: self.budget_after,
             threads: self.threads,
         };
         recipe.validate()?;
@@ -263,6 +289,21 @@ enum Command {
         /// configuration i mod count).
         #[arg(long)]
         configuration: Option<usize>,
+        /// Scenes: task (the policy's own), random (drawn from the task's distribution, episode i
+        /// with --scene-seed + i), or a named scene of the paper's (friction, mass-0 to mass-7,
+        /// mass-near-0 to mass-near-3).
+        #[arg(long, default_value = "task")]
+        scenes: String,
+        /// The seed of the first drawn scene (with --scenes random).
+        #[arg(long, default_value_t = 0)]
+        scene_seed: u64,
+        /// The energy budget each episode is given: none, 90J, 1.3x (of its scene's least energy).
+        #[arg(long, default_value = "none")]
+        budget_rule: String,
+        /// Time a scripted push of each box too (mass tasks), to report how often the policy
+        /// pushes the quicker box.
+        #[arg(long)]
+        scripted: bool,
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
@@ -291,6 +332,15 @@ enum Command {
         #[arg(long)]
         profile: Option<String>,
     },
+}
+
+/// `task` (the task's own starts) or `random` (scenes drawn from its distribution).
+fn parse_scenes(name: &str) -> Result<bool, Error> {
+    match name {
+        "task" => Ok(false),
+        "random" => Ok(true),
+        _ => Err(Error::UnknownName { what: "scenes (task or random)", name: name.to_string() }),
+    }
 }
 
 /// Runs the command line; returns the process exit code.
@@ -328,18 +378,30 @@ pub fn main() -> i32 {
             masses,
             drive,
             configuration,
+            scenes,
+            scene_seed,
+            budget_rule,
+            scripted,
             json,
         } => (|| {
             let kind = EnergyKind::parse(&budget_cost)?;
             let drive = drive.as_deref().map(DriveModel::parse).transpose()?;
+            let scenes = match scenes.as_str() {
+                "task" => EvalScenes::Task,
+                "random" => EvalScenes::Random { seed: scene_seed },
+                name => EvalScenes::Named { name: name.to_string() },
+            };
             let opts = EvalOptions {
                 episodes,
                 seed,
                 start_noise,
                 trajectories,
-                budget: budget.map(|b| (b, kind)),
+                budget: budget.map(|joules| EnergyBudget { joules, energy: kind }),
+                budget_rule: BudgetRule::parse(&budget_rule)?,
                 edits: Edits { mu_below, mu_above, masses, drive, ..Default::default() },
                 configuration,
+                scenes,
+                scripted,
             };
             eval_command(&policy, &opts, json)
         })(),
@@ -364,6 +426,10 @@ fn train_command(args: &TrainArgs, out: &Path, as_json: bool, quiet: bool) -> Re
     );
     bar.set_prefix(format!("{} {}", recipe.task, recipe.cost.name()));
     let (mut succ, mut energy) = (0.0, f64::NAN);
+    let csv_path = out.with_extension("csv");
+    let mut csv = String::from(UpdateStats::CSV_HEADER);
+    csv.push('\n');
+    let mut csv_error = None;
     let trained = recipe.train(recipe.command(&out.display().to_string()), |s| {
         if s.episodes > 0 {
             succ = s.success_rate;
@@ -373,16 +439,18 @@ fn train_command(args: &TrainArgs, out: &Path, as_json: bool, quiet: bool) -> Re
         }
         bar.set_position(s.global_step.min(total));
         bar.set_message(format!("success {succ:.2} energy {energy:.1} J"));
-    })?;
-    bar.finish_and_clear();
-    trained.file.write(out)?;
-    let csv_path = out.with_extension("csv");
-    let mut csv = String::from(UpdateStats::CSV_HEADER);
-    csv.push('\n');
-    for s in &trained.history {
         csv.push_str(&s.csv_row());
         csv.push('\n');
+        // The CSV is kept up to date while a long run trains (every 25 updates).
+        if s.update % 25 == 0 && csv_error.is_none() {
+            csv_error = write_atomically(&csv_path, csv.as_bytes()).err();
+        }
+    })?;
+    bar.finish_and_clear();
+    if let Some(e) = csv_error {
+        return Err(e);
     }
+    trained.file.write(out)?;
     write_atomically(&csv_path, csv.as_bytes())?;
     let secs = started.elapsed().as_secs_f64();
     let last = trained.history.last().cloned().unwrap_or_default();
@@ -419,13 +487,24 @@ fn eval_command(path: &Path, opts: &EvalOptions, as_json: bool) -> Result<(), Er
         "energy over every episode: mean {:.1} J, 90th percentile {:.1} J",
         report.mean_energy_all, report.energy_p90
     );
-    if let Some(kind) = report.budget_energy {
-        println!(
-            "within the budget of {:.1} J ({} energy): {:.2} of episodes",
-            report.budget,
-            kind.name(),
-            report.within_budget
-        );
+    println!(
+        "least energy of the scenes: mean {:.1} J; successes spent {:.2}x it on average",
+        report.mean_least_energy, report.mean_energy_ratio
+    );
+    if report.within_budget.is_finite() {
+        match report.budget_energy {
+            Some(kind) => println!(
+                "within the budget of {:.1} J ({} energy): {:.2} of episodes",
+                report.budget,
+                kind.name(),
+                report.within_budget
+            ),
+            None => println!("within their budgets: {:.2} of episodes", report.within_budget),
+        }
+        println!("ended over budget: {:.2} of episodes", report.over_budget_rate);
+    }
+    if report.mean_rough_path.is_finite() {
+        println!("box path on the rougher band: {:.2} m on average over successes", report.mean_rough_path);
     }
     if !report.alpha.is_empty() {
         println!(
@@ -441,7 +520,16 @@ fn eval_command(path: &Path, opts: &EvalOptions, as_json: bool) -> Result<(), Er
         );
     }
     if !report.heavy_rate.is_nan() {
-        println!("heavy box chosen in {:.2} of successful episodes", report.heavy_rate);
+        println!(
+            "heavy box chosen in {:.2} of successful episodes, the lightest in {:.2}",
+            report.heavy_rate, report.lighter_rate
+        );
+    }
+    if report.quicker_rate.is_finite() {
+        println!(
+            "the quicker box (by a scripted push) chosen in {:.2} of successes where one is",
+            report.quicker_rate
+        );
     }
     Ok(())
 }
