@@ -16,7 +16,6 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use pushwork::env::RewardCase;
 use pushwork::io::policy_file::PolicyFile;
 use pushwork::rl::policy::PolicyScratch;
 use pushwork::rl::ppo::UpdateStats;
@@ -56,15 +55,6 @@ fn config_from_json(text: &str) -> PyResult<TaskConfig> {
     TaskConfig::from_json(text).map_err(to_py)
 }
 
-fn case_name(c: RewardCase) -> &'static str {
-    match c {
-        RewardCase::Success => "success",
-        RewardCase::Collision => "collision",
-        RewardCase::Push => "push",
-        RewardCase::Idle => "idle",
-    }
-}
-
 /// Every term of a step as a dict, with Safety-Gymnasium's `cost` (c(t)).
 fn info_dict<'py>(py: Python<'py>, i: &Info, cost: f64) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -79,7 +69,8 @@ fn info_dict<'py>(py: Python<'py>, i: &Info, cost: f64) -> PyResult<Bound<'py, P
     d.set_item("collision", i.collision)?;
     d.set_item("collisions", i.collisions)?;
     d.set_item("success", i.success)?;
-    d.set_item("case", case_name(i.case))?;
+    d.set_item("over_budget", i.over_budget)?;
+    d.set_item("case", i.case.name())?;
     d.set_item("shaping", i.shaping)?;
     Ok(d)
 }

@@ -20,6 +20,19 @@ pub enum RewardCase {
     OverBudget,
 }
 
+impl RewardCase {
+    /// The name of the case, as files and the Python package write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            RewardCase::Success => "success",
+            RewardCase::Collision => "collision",
+            RewardCase::Push => "push",
+            RewardCase::Idle => "idle",
+            RewardCase::OverBudget => "over-budget",
+        }
+    }
+}
+
 /// Every term of a step, by name.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Info {

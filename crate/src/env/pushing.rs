@@ -20,19 +20,22 @@
 //!     frame; zero on a floor of one mu), the robot's signed distance from the line along it, the
 //!     slippery and the rough mu;
 //!   - `budget`: 1 with an energy budget (else 0), the budget over the scene's least energy at the
-//!     start, and the budget left over that (both clipped to [0, 4]; 4 without a budget);
+//!     start, and the budget left over the least energy still needed from here (both clipped to
+//!     [0, 4]; 4 without a budget);
 //!   - per box, lightest first: its centre (robot's frame), the cos and sin of its angle from the
 //!     robot's heading, its mass (kg), its signed distance from the band line (as the robot's), the
 //!     mean mu under its footprint, then for a region the vector from its centre to the region's
 //!     nearest point (robot's frame), for a circle its distance to the circle's edge, and the budget
-//!     left over its own least energy at the start (clipped to [0, 4]).
+//!     left over its own least energy still needed (clipped to [0, 4]).
 //!
 //! ## Rewards
 //! The paper's equations ([`RewardRule`]), the terms by name in [`Info`]: friction, R = 10 on
 //! success, -10 on a collision step, `push c(t)` on a step that pushes the box, -1 otherwise; mass,
 //! `R (1 - c(tau))` on success, -10 on a collision step, 0 otherwise. Plus the optional shaping
 //! terms `k (distance to go before - after)` and `k_r (robot's distance to the box before -
-//! after)`, and `over_budget_reward` on the step that spends more than the episode's energy budget.
+//! after)`; with a budget, the energy shaping (the energy a step wastes, priced by the budget's
+//! tightness: `TaskConfig::energy_shaping`) and `over_budget_reward` on the step that spends more
+//! than the budget.
 //!
 //! ## Starting State
 //! The task's layout: fixed starts, turned configurations, or a scene drawn from a distribution
@@ -66,7 +69,7 @@ const ROBOT_PART: [&str; 6] = ["x", "y", "cos", "sin", "speed", "turn_rate"];
 const REGION_PART: [&str; 4] = ["x", "y", "half_width", "half_height"];
 const CIRCLE_PART: [&str; 3] = ["x", "y", "radius"];
 const FLOOR_PART: [&str; 5] = ["normal_x", "normal_y", "robot_side", "mu_slippery", "mu_rough"];
-const BUDGET_PART: [&str; 3] = ["on", "factor", "left"];
+const BUDGET_PART: [&str; 3] = ["on", "factor", "slack"];
 const BOX_REGION_PART: [&str; 10] = ["x", "y", "cos", "sin", "mass", "side", "mu", "goal_x", "goal_y", "fit"];
 const BOX_CIRCLE_PART: [&str; 9] = ["x", "y", "cos", "sin", "mass", "side", "mu", "to_edge", "fit"];
 
@@ -100,6 +103,10 @@ pub struct Env {
     /// The scene's least energy at the start (J), and each box's.
     least: f64,
     box_least: [f64; MAX_BOXES],
+    /// The least energy still needed from where the boxes are now (J), and each box's: kept up to
+    /// date after every step that moves a box.
+    to_go: f64,
+    box_to_go: [f64; MAX_BOXES],
 }
 
 impl Env {
@@ -132,6 +139,8 @@ impl Env {
             budget: None,
             least: f64::NAN,
             box_least: [f64::NAN; MAX_BOXES],
+            to_go: f64::NAN,
+            box_to_go: [f64::NAN; MAX_BOXES],
         };
         env.heaviest = *env.order.last().unwrap_or(&0);
         Ok(env)
@@ -233,12 +242,20 @@ impl Env {
     /// The least pushing energy still needed to reach the goal from where the boxes are (J; 0
     /// before the first reset): see [`crate::task::to_go::energy_to_go`].
     pub fn energy_to_go(&self) -> f64 {
-        match &self.world {
-            Some(w) => {
-                let (fps, n) = footprints(w);
-                energy_to_go(&self.cfg, &fps[..n])
-            }
-            None => 0.0,
+        if self.world.is_some() {
+            self.to_go
+        } else {
+            0.0
+        }
+    }
+
+    /// Recomputes the least energies still needed from where the boxes are.
+    fn update_to_go(&mut self) {
+        let Some(w) = &self.world else { return };
+        let (fps, n) = footprints(w);
+        self.to_go = energy_to_go(&self.cfg, &fps[..n]);
+        for i in 0..n {
+            self.box_to_go[i] = box_energy_to_go(&self.cfg, &fps[..n], i);
         }
     }
 
@@ -318,15 +335,13 @@ impl Env {
                 }
             }
         }
-        let world = World::new(&self.scene, &robot, &boxes);
-        let (fps, n) = footprints(&world);
-        self.least = energy_to_go(&self.cfg, &fps[..n]);
-        self.box_least = [f64::NAN; MAX_BOXES];
-        for i in 0..n {
-            self.box_least[i] = box_energy_to_go(&self.cfg, &fps[..n], i);
-        }
+        let n = boxes.len();
+        self.world = Some(World::new(&self.scene, &robot, &boxes));
+        self.box_to_go = [f64::NAN; MAX_BOXES];
+        self.update_to_go();
+        self.least = self.to_go;
+        self.box_least = self.box_to_go;
         self.budget = self.cfg.budget.joules(self.least, &mut self.rng);
-        self.world = Some(world);
         self.configuration = index;
         self.steps = 0;
         self.collisions = 0;
@@ -434,7 +449,7 @@ impl Env {
         let left = self.budget.map(|b| b - self.episode_energy.pushing);
         match (self.budget, left) {
             (Some(b), Some(l)) => {
-                for x in [1.0, ratio(b, self.least), ratio(l, self.least)] {
+                for x in [1.0, ratio(b, self.least), ratio(l, self.to_go)] {
                     put(x);
                 }
             }
@@ -472,7 +487,7 @@ impl Env {
                 }
                 Goal::LeaveCircle { radius, .. } => put(radius - (p - cfg.circle_centre()).length()),
             }
-            put(left.map_or(cap, |l| ratio(l, self.box_least[i])));
+            put(left.map_or(cap, |l| ratio(l, self.box_to_go[i])));
         }
         for (o, x) in self.obs.iter_mut().zip(&out[..k]) {
             *o = *x as f32;
@@ -499,6 +514,10 @@ impl Env {
             return Err(Error::EpisodeOver);
         }
         let m = self.measure(action);
+        let to_go_before = self.to_go;
+        if m.moved {
+            self.update_to_go();
+        }
         self.steps += 1;
         if m.collision {
             self.collisions += 1;
@@ -520,6 +539,11 @@ impl Env {
             let robot = world.robot_pose().0;
             shaping +=
                 self.cfg.approach_shaping * (m.work_before - distance_to_work(&self.cfg, robot, &fps[..n]));
+        }
+        if let (Some(b), true) = (self.budget, self.cfg.energy_shaping > 0.0 && self.least > 1e-9) {
+            let w = self.cfg.energy_shaping / (b / self.least - 0.9).max(0.1);
+            let waste = m.energy.pushing + self.to_go.min(1e6) - to_go_before.min(1e6);
+            shaping -= w * waste / self.least;
         }
         let collided_out = self.collisions > self.cfg.max_collisions;
         let terminated = success || collided_out || over_budget;
@@ -573,12 +597,14 @@ impl Env {
         let phys = world.step(cfg.robot.command(action), cfg.substeps);
         let mut energy = StepEnergy { robot: phys.robot_work, ..StepEnergy::default() };
         let mut pushing = false;
+        let mut moved = false;
         let mut box_collision = false;
         for (i, (start, b)) in start_fp.iter().zip(&cfg.boxes).enumerate().take(n) {
             let st = world.box_steps()[i];
             let end = world.footprint(i);
             let dx = (end.centre - start.centre).length();
             if dx > 0.0 || st.rotation != 0.0 {
+                moved = true;
                 // E(t) uses the area-weighted mu under the box, averaged over the step's two ends.
                 let mu = 0.5 * (cfg.floor.mean_mu(start) + cfg.floor.mean_mu(&end));
                 energy.pushing += pushing_energy(mu, b.mass, b.size_x, b.size_y, dx, st.rotation);
@@ -592,7 +618,7 @@ impl Env {
             self.recorder.path_length[i] += dx;
         }
         let collision = phys.robot_hit || (cfg.box_contacts_collide && box_collision);
-        Measured { energy, pushing, collision, to_go_before, work_before }
+        Measured { energy, pushing, moved, collision, to_go_before, work_before }
     }
 
     /// Phase 2: has the goal been reached, and which box left the circle (leave-the-circle
@@ -740,6 +766,7 @@ fn footprints(world: &World) -> ([Footprint; MAX_BOXES], usize) {
 struct Measured {
     energy: StepEnergy,
     pushing: bool,
+    moved: bool,
     collision: bool,
     to_go_before: f64,
     work_before: f64,

@@ -10,7 +10,8 @@ use std::path::Path;
 use crate::error::Error;
 use crate::io::fs::read_text;
 use crate::task::cost::CostVariant;
-use crate::train::{training_shaping, START_NOISE};
+use crate::task::START_NOISE;
+use crate::train::training_shaping;
 
 use super::cell::{Budget, Cell, Run};
 

@@ -223,6 +223,13 @@ pub struct TaskConfig {
     /// energy above it ends the episode, unsuccessful ([`crate::task::budget`]).
     #[serde(default, skip_serializing_if = "BudgetRule::is_none")]
     pub budget: BudgetRule,
+    /// Weight w0 of the energy shaping of an episode with a budget B (default: 0): each step is
+    /// charged `w (E + Phi' - Phi) / E*`, the energy it spends beyond the least energy still needed
+    /// (Phi, [`crate::task::to_go::energy_to_go`]) in units of the scene's least energy E* at the
+    /// start, with `w = w0 / (B / E* - 0.9)`, dearer as the budget tightens. Over an episode that
+    /// succeeds it sums to `w (E - E*) / E*`, the energy wasted.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub energy_shaping: f64,
     /// The reward of the step that takes the episode over its budget (default: -100).
     #[serde(default = "default_over_budget_reward", skip_serializing_if = "is_default_over_budget_reward")]
     pub over_budget_reward: f64,
@@ -341,6 +348,7 @@ impl TaskConfig {
             fixed_bounds: FixedBounds::default(),
             shaping: 0.0,
             approach_shaping: 0.0,
+            energy_shaping: 0.0,
             min_push_travel: default_min_push_travel(),
             observation: ObservationFrame::World,
             budget: BudgetRule::None,
@@ -466,8 +474,8 @@ impl TaskConfig {
         if r.x_max - r.x_min < 1.0 || r.y_max - r.y_min < 1.0 {
             return Err(Error::invalid("room", "must be at least 1 m by 1 m"));
         }
-        check_range("floor.mu_below", self.floor.mu_below, 0.0, 10.0)?;
-        check_range("floor.mu_above", self.floor.mu_above, 0.0, 10.0)?;
+        check_range("floor.mu_below", self.floor.mu_below, MU_LIMITS.min, MU_LIMITS.max)?;
+        check_range("floor.mu_above", self.floor.mu_above, MU_LIMITS.min, MU_LIMITS.max)?;
         check_range("floor.split_y", self.floor.split_y, -100.0, 100.0)?;
         if let Some(x) = self.floor.split_x {
             check_range("floor.split_x", x, -100.0, 100.0)?;
@@ -483,7 +491,7 @@ impl TaskConfig {
             ));
         }
         for (i, b) in self.boxes.iter().enumerate() {
-            check_range(&format!("boxes[{i}].mass"), b.mass, 0.1, 1000.0)?;
+            check_range(&format!("boxes[{i}].mass"), b.mass, MASS_LIMITS.min, MASS_LIMITS.max)?;
             check_range(&format!("boxes[{i}].size_x"), b.size_x, 0.05, 3.0)?;
             check_range(&format!("boxes[{i}].size_y"), b.size_y, 0.05, 3.0)?;
             check_pose(&format!("boxes[{i}].start"), &b.start)?;
@@ -566,6 +574,7 @@ impl TaskConfig {
         check_range("start_noise", self.start_noise, 0.0, 1.0)?;
         check_range("shaping", self.shaping, 0.0, 100.0)?;
         check_range("approach_shaping", self.approach_shaping, 0.0, 100.0)?;
+        check_range("energy_shaping", self.energy_shaping, 0.0, 1000.0)?;
         check_range("min_push_travel", self.min_push_travel, 0.0, 1.0)?;
         check_range("fixed_bounds.step", self.fixed_bounds.step, 1e-9, 1e9)?;
         check_range("fixed_bounds.episode", self.fixed_bounds.episode, 1e-9, 1e12)?;
@@ -597,6 +606,11 @@ impl BoxSpec {
         BoxShape { mass: self.mass, size_x: self.size_x, size_y: self.size_y }
     }
 }
+
+/// The mu a floor band may have (a task's scenes draw from a narrower range: its distribution).
+pub const MU_LIMITS: Range = Range::new(0.0, 10.0);
+/// The mass a box may have (kg).
+pub const MASS_LIMITS: Range = Range::new(0.1, 1000.0);
 
 /// Largest accepted config document (bytes).
 pub const MAX_CONFIG_BYTES: usize = 1 << 20;

@@ -14,7 +14,7 @@ pub mod to_go;
 pub use self::budget::BudgetRule;
 pub use self::config::{
     BoxSpec, Goal, GoalDraw, Layout, ObservationFrame, RewardRule, SceneDistribution, TaskConfig,
-    MAX_CONFIG_BYTES, ROOM, START_NOISE, TASK_VERSION,
+    MASS_LIMITS, MAX_CONFIG_BYTES, MU_LIMITS, ROOM, START_NOISE, TASK_VERSION,
 };
 pub use self::cost::{CostVariant, EnergyKind, FixedBounds, Normaliser, StepEnergy};
 pub use self::edits::Edits;

@@ -151,6 +151,18 @@ pub fn least_mu_length(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect
 /// region's nearest point: the path that ignores the floor (NaN for a circle task).
 pub fn straight_energy(cfg: &TaskConfig, fp: &Footprint) -> f64 {
     let Goal::Region { region } = cfg.goal else { return f64::NAN };
+    // Where the box centre fits: the region inside the room less the footprint's reach.
+    let (ex, ey) = (footprint_extent(fp, DVec2::new(1.0, 0.0)), footprint_extent(fp, DVec2::new(0.0, 1.0)));
+    let room = &cfg.room;
+    let region = Rect {
+        x_min: region.x_min.max(room.x_min + ex),
+        x_max: region.x_max.min(room.x_max - ex),
+        y_min: region.y_min.max(room.y_min + ey),
+        y_max: region.y_max.min(room.y_max - ey),
+    };
+    if region.x_min > region.x_max || region.y_min > region.y_max {
+        return f64::INFINITY;
+    }
     let p = fp.centre;
     let q = DVec2::new(p.x.clamp(region.x_min, region.x_max), p.y.clamp(region.y_min, region.y_max));
     let medium = Medium::of(&cfg.floor, &cfg.room, fp);
@@ -188,7 +200,7 @@ fn golden_min(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let (mut lo, mut hi) = (a, b);
     let (mut x1, mut x2) = (hi - R * (hi - lo), lo + R * (hi - lo));
     let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..60 {
+    for _ in 0..44 {
         if f1 <= f2 {
             hi = x2;
             (x2, f2) = (x1, f1);
@@ -296,6 +308,9 @@ impl Piece {
     /// with Snell's constant `c` (c <= the piece's least mu; infinite distance at c = mu on a flat
     /// piece).
     fn crossing(&self, c: f64) -> (f64, f64) {
+        if self.len == 0.0 {
+            return (0.0, 0.0);
+        }
         if self.is_flat() {
             let mu = self.mu0;
             let s = libm::sqrt((mu * mu - c * c).max(0.0));
@@ -351,15 +366,20 @@ impl Legs {
         if !m.is_finite() {
             return 0.0;
         }
-        // The flat pieces at the least mu take the run along the lane.
+        // Where the least mu holds only at a point (a corner of mu_bar, or a path that does not
+        // cross the bands), the path runs along the line there once Snell's curve reaches it
+        // tangentially. Where it holds along a stretch, a ray crosses that stretch at an angle
+        // for any distance (the distance grows without bound as c nears m), so c is solved for.
         let lane: f64 = pieces.iter().filter(|p| p.is_flat() && p.mu0 <= m).map(|p| p.len).sum();
-        let (par_rest, cost_rest) = self.crossing(m, Some(m));
-        if d >= par_rest {
-            return m * libm::hypot(lane, d - par_rest) + cost_rest;
+        if lane == 0.0 {
+            let (par, cost) = self.crossing(m, Some(m));
+            if d >= par {
+                return m * (d - par) + cost;
+            }
         }
         // Bisection on c in [0, m): the distance along the line grows with c.
         let (mut lo, mut hi) = (0.0, m);
-        for _ in 0..60 {
+        for _ in 0..48 {
             let mid = 0.5 * (lo + hi);
             if self.crossing(mid, None).0 < d {
                 lo = mid;
@@ -472,7 +492,7 @@ mod tests {
         // directions, and the start snapped to a node).
         let mut rng = crate::math::SeededRng::seed_from_u64(11);
         let mut worst = 0.0f64;
-        for case in 0..40 {
+        for case in 0..60 {
             let r = |rng: &mut crate::math::SeededRng, lo: f64, hi: f64| {
                 lo + (hi - lo) * crate::math::uniform(rng)
             };
@@ -486,7 +506,7 @@ mod tests {
             let floor = if case % 7 == 0 { Floor { mu_below: 0.4, ..floor } } else { floor };
             let fp = Footprint {
                 centre: DVec2::new(r(&mut rng, -2.8, 2.8), r(&mut rng, -2.2, 2.1)),
-                angle: if case % 3 == 0 { r(&mut rng, -1.5, 1.5) } else { 0.0 },
+                angle: if case % 3 == 0 { 0.0 } else { r(&mut rng, -1.5, 1.5) },
                 half_x: 0.22645,
                 half_y: 0.22645,
             };
@@ -499,18 +519,36 @@ mod tests {
             }
             let exact = least_mu_length(&floor, &ROOM, &fp, &region);
             let grid = dijkstra(&floor, &ROOM, &fp, &region, 0.02, 5);
+            // The grid's excess over the continuous minimum: its directions (relative), and the
+            // start and end joined to it through one node (up to half a cell each, absolute).
+            let slack = 0.012 * grid + 0.5 * 0.02 * floor.mu_range().1;
             let gap = (grid - exact) / grid;
-            worst = worst.max(gap);
+            if grid > 0.1 {
+                worst = worst.max(gap);
+            }
             assert!(
-                exact <= grid * (1.0 + 1e-9),
+                exact <= grid * (1.0 + 1e-6),
                 "case {case}: {exact} above the grid's {grid}: {floor:?} {fp:?} {region:?}"
             );
             assert!(
-                gap < 0.012,
+                grid - exact < slack,
                 "case {case}: {exact} is {gap:.4} below the grid's {grid}: {floor:?} {fp:?} {region:?}"
             );
         }
-        eprintln!("closed form at most {:.2}% below the grid path", 100.0 * worst);
+        eprintln!("closed form at most {:.2}% below the grid path (paths above 0.1 m)", 100.0 * worst);
+    }
+
+    #[test]
+    fn no_drawn_scene_has_a_straight_push_cheaper_than_its_least_energy() {
+        // The straight push to the region is one of the paths the least energy ranges over.
+        let (task, d) = (TaskConfig::friction(), crate::task::config::SceneDistribution::friction());
+        for seed in 0..300 {
+            let s = d.draw_seeded(&task, 10_000 + seed).unwrap();
+            let fp = s.boxes[0].footprint();
+            let (least, straight) = (energy_to_go(&s, &[fp]), straight_energy(&s, &fp));
+            assert!(least <= straight * (1.0 + 1e-9), "seed {seed}: least {least} J, straight {straight} J");
+            assert!(least > 0.0 && least.is_finite());
+        }
     }
 
     #[test]

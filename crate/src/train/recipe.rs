@@ -113,6 +113,8 @@ pub struct Recipe {
     pub behind_share: f64,
     /// Episodes have no budget until this fraction of training, then the budget rule (default: 0).
     pub budget_after: f64,
+    /// The weight of the energy shaping of episodes with a budget (default: 0).
+    pub energy_shaping: f64,
     /// Threads for rollouts and gradients, 0 for all cores (default: 0; results do not depend on it).
     #[serde(skip)]
     pub threads: usize,
@@ -139,6 +141,7 @@ impl Default for Recipe {
             approach_shaping: 0.0,
             behind_share: 0.0,
             budget_after: 0.0,
+            energy_shaping: 0.0,
             threads: 0,
         }
     }
@@ -176,6 +179,7 @@ impl Recipe {
             task.layout = Layout::Drawn { scenes };
         }
         task.approach_shaping = self.approach_shaping;
+        task.energy_shaping = self.energy_shaping;
         task.budget = self.budget_rule;
         if let Some(r) = self.over_budget_reward {
             task.over_budget_reward = r;
@@ -287,6 +291,9 @@ impl Recipe {
         }
         if self.budget_after != 0.0 {
             c += &format!(" --budget-after {}", self.budget_after);
+        }
+        if self.energy_shaping != 0.0 {
+            c += &format!(" --energy-shaping {}", self.energy_shaping);
         }
         if let Some(b) = &self.budget {
             c += &format!(" --budget {}", b.joules);

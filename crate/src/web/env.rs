@@ -7,7 +7,8 @@ use crate::env::{Env, EpisodeSummary, Info};
 use crate::error::Error;
 use crate::sim::geometry::Pose;
 use crate::sim::robot::DriveModel;
-use crate::task::config::{Goal, Layout, ObservationFrame, TaskConfig};
+use crate::task::budget::BudgetRule;
+use crate::task::config::{Goal, Layout, ObservationFrame, SceneDistribution, TaskConfig};
 use crate::task::cost::{CostVariant, Normaliser};
 use crate::task::edits::Edits;
 use crate::web::convert::{
@@ -35,6 +36,11 @@ pub(crate) struct EnvOptions {
     drive: Option<DriveModel>,
     /// The observation frame.
     observation: Option<ObservationFrame>,
+    /// Scenes: "task" (the task's own starts) or "random" (drawn from its distribution at every
+    /// reset).
+    scenes: Option<String>,
+    /// The energy budget of each episode: "none", "90J", "1.3x" (of the scene's least energy).
+    budget: Option<String>,
 }
 
 impl EnvOptions {
@@ -48,7 +54,31 @@ impl EnvOptions {
             drive: self.drive,
             observation: self.observation,
         };
-        edits.apply(self.config.clone().unwrap_or(base))
+        let mut cfg = edits.apply(self.config.clone().unwrap_or(base))?;
+        match self.scenes.as_deref() {
+            None => {}
+            Some("task") => {
+                if let Layout::Drawn { .. } = cfg.layout {
+                    return Err(Error::invalid(
+                        "scenes",
+                        "\"task\" needs a task with starts of its own: give a config",
+                    ));
+                }
+            }
+            Some("random") => {
+                if !matches!(cfg.layout, Layout::Drawn { .. }) {
+                    cfg.layout = Layout::Drawn { scenes: SceneDistribution::for_task(&cfg) };
+                }
+            }
+            Some(other) => {
+                return Err(Error::UnknownName { what: "scenes (task or random)", name: other.to_string() })
+            }
+        }
+        if let Some(b) = &self.budget {
+            cfg.budget = BudgetRule::parse(b)?;
+        }
+        cfg.validate()?;
+        Ok(cfg)
     }
 }
 
@@ -241,6 +271,40 @@ impl JsEnv {
     #[wasm_bindgen(js_name = isOver)]
     pub fn is_over(&self) -> bool {
         self.env.is_over()
+    }
+
+    /// Sets the energy budget, for this episode and the next ones: "none", "90J" or "1.3x" (of the
+    /// scene's least energy at the episode's start). Refused, the budget unchanged, if malformed.
+    #[wasm_bindgen(js_name = setBudget)]
+    pub fn set_budget(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "string")] rule: JsValue,
+    ) -> Result<(), JsError> {
+        let rule = BudgetRule::parse(&string(&rule, "budget")?).map_err(js)?;
+        self.env.set_budget(rule).map_err(js)
+    }
+
+    /// The energy budget of this episode (J), or undefined without one.
+    pub fn budget(&self) -> Option<f64> {
+        self.env.budget()
+    }
+
+    /// The scene's least pushing energy at the episode's start (J; NaN before a reset).
+    #[wasm_bindgen(js_name = leastEnergy)]
+    pub fn least_energy(&self) -> f64 {
+        self.env.least_energy()
+    }
+
+    /// Each box's least energy at the episode's start (J, config order).
+    #[wasm_bindgen(js_name = boxLeastEnergies)]
+    pub fn box_least_energies(&self) -> Vec<f64> {
+        self.env.box_least_energies().to_vec()
+    }
+
+    /// The names of the observation's components, in order.
+    #[wasm_bindgen(js_name = observationNames)]
+    pub fn observation_names(&self) -> Vec<String> {
+        self.env.observation_names()
     }
 
     /// Puts the robot and the boxes where given (`{ robot: { x, y, angle }, boxes: [{ x, y, angle }] }`,

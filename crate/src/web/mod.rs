@@ -14,17 +14,24 @@ pub mod trainer;
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
+use crate::env::pushing::observation_size;
 use crate::env::Env;
-use crate::eval::{evaluate, EvalOptions};
+use crate::eval::{evaluate, EnergyBudget, EvalOptions, EvalScenes};
 use crate::io::policy_file::MAX_POLICY_BYTES;
+use crate::math::Range;
 use crate::math::SeededRng;
 use crate::sim::robot::{Action, DriveModel};
-use crate::task::config::{ObservationFrame, TaskConfig, MAX_CONFIG_BYTES};
+use crate::task::budget::BudgetRule;
+use crate::task::config::{
+    Layout, ObservationFrame, SceneDistribution, TaskConfig, MASS_LIMITS, MAX_CONFIG_BYTES, MU_LIMITS,
+};
 use crate::task::cost::{CostVariant, EnergyKind};
+use crate::task::scenes::{named_scene, scene_names};
 use crate::task::MAX_BOXES;
+use crate::task::START_NOISE;
 use crate::train::checkpoint::MAX_CHECKPOINT_BYTES;
-use crate::train::{training_shaping, START_NOISE};
-use crate::web::convert::{bad, integer, js, options, string, to_js, MAX_SAFE_INTEGER};
+use crate::train::training_shaping;
+use crate::web::convert::{bad, from_js, integer, js, options, string, to_js, MAX_SAFE_INTEGER};
 use crate::web::env::EnvOptions;
 use crate::web::policy::JsPolicy;
 
@@ -63,6 +70,15 @@ struct EvalJsOptions {
     configuration: Option<usize>,
     /// Physics edits, as `new Env`'s options (mu, masses, drive, a whole config).
     env: EnvOptions,
+    /// Scenes: "task" (default), "random" (drawn: episode i with `sceneSeed + i`), or a named
+    /// scene of the paper's.
+    scenes: Option<String>,
+    /// The seed of the first drawn scene (default 0).
+    scene_seed: u64,
+    /// The budget each episode is given: "none" (default), "90J" or "1.3x".
+    budget_rule: Option<String>,
+    /// Time a scripted push of each box too (mass tasks; default false).
+    scripted: bool,
 }
 
 impl Default for EvalJsOptions {
@@ -77,6 +93,10 @@ impl Default for EvalJsOptions {
             trajectories: false,
             configuration: None,
             env: EnvOptions::default(),
+            scenes: None,
+            scene_seed: 0,
+            budget_rule: None,
+            scripted: false,
         }
     }
 }
@@ -115,19 +135,35 @@ pub fn evaluate_policy(
             format!("{} episodes of up to {} steps of {} substeps exceed the {MAX_EVAL_SUBSTEPS:.0e} physics substeps one call may run", o.episodes, task.max_steps, task.substeps),
         ));
     }
+    if o.scene_seed as f64 > MAX_SAFE_INTEGER {
+        return Err(bad("evaluation options", "sceneSeed: at most 2^53 - 1"));
+    }
+    let budget_rule =
+        o.budget_rule.as_deref().map(BudgetRule::parse).transpose().map_err(js)?.unwrap_or_default();
     let budget = match (o.budget, &file.training.config.budget) {
-        (Some(j), _) => Some((j, o.budget_energy.unwrap_or_default())),
-        (None, Some(b)) => Some((b.joules, b.energy)),
-        (None, None) => None,
+        (Some(j), _) => Some(EnergyBudget { joules: j, energy: o.budget_energy.unwrap_or_default() }),
+        (None, Some(b)) if budget_rule.is_none() => Some(EnergyBudget { joules: b.joules, energy: b.energy }),
+        _ => None,
     };
+    let scenes = match o.scenes.as_deref() {
+        None | Some("task") => EvalScenes::Task,
+        Some("random") => EvalScenes::Random { seed: o.scene_seed },
+        Some(name) => EvalScenes::Named { name: name.to_string() },
+    };
+    if o.scripted && 3.0 * work > MAX_EVAL_SUBSTEPS {
+        return Err(bad("evaluation options", "scripted pushes triple the work: ask for fewer episodes"));
+    }
     let opts = EvalOptions {
         episodes: o.episodes,
         seed: o.seed,
         start_noise: o.start_noise,
         trajectories: o.trajectories,
         budget,
+        budget_rule,
         edits: Default::default(),
         configuration: o.configuration,
+        scenes,
+        scripted: o.scripted,
     };
     let report = evaluate(&file.policy, &task, file.cost.unwrap_or(CostVariant::None), &opts).map_err(js)?;
     to_js(&report)
@@ -175,17 +211,10 @@ pub fn bench_env(
 }
 
 /// The ranges `TaskConfig::validate` accepts for the physics edits a page offers: mu of a band
-/// and a box's mass. The core checks them with literals; tests/lab.test.mjs checks these against
-/// the engine (each end accepted, just beyond it refused), so that the two cannot drift apart.
-const MU_RANGE: Range = Range { min: 0.0, max: 10.0 };
-const MASS_RANGE: Range = Range { min: 0.1, max: 1000.0 };
-
-/// A closed range of values.
-#[derive(Serialize)]
-struct Range {
-    min: f64,
-    max: f64,
-}
+/// and a box's mass (tests/lab.test.mjs checks each end against the engine). A task's scenes
+/// draw from narrower ranges: `tasks[].scenes`.
+const MU_RANGE: Range = MU_LIMITS;
+const MASS_RANGE: Range = MASS_LIMITS;
 
 /// The edits a page offers, as `constants()` describes them.
 #[derive(Serialize)]
@@ -203,7 +232,11 @@ struct TaskInfo {
     boxes: usize,
     configurations: usize,
     observation_size: usize,
+    /// The length of its scene observation.
+    scene_observation_size: usize,
     training_shaping: f64,
+    /// The distribution of its scenes: what the lab lets a user make.
+    scenes: SceneDistribution,
 }
 
 /// What JS needs to know of the engine, so that it copies nothing.
@@ -245,8 +278,13 @@ pub fn constants() -> Result<JsValue, JsError> {
                 name,
                 boxes: cfg.boxes.len(),
                 configurations: cfg.configuration_count(),
-                observation_size: 4 * (1 + cfg.boxes.len()),
+                observation_size: observation_size(&cfg),
+                scene_observation_size: observation_size(&TaskConfig {
+                    observation: ObservationFrame::Scene,
+                    ..cfg.clone()
+                }),
                 training_shaping: training_shaping(name),
+                scenes: SceneDistribution::for_task(&cfg),
             })
         })
         .collect::<Result<Vec<_>, JsError>>()?;
@@ -273,6 +311,47 @@ pub fn constants() -> Result<JsValue, JsError> {
         max_steps_per_call: MAX_STEPS_PER_CALL,
         max_seed: MAX_SAFE_INTEGER,
     })
+}
+
+/// A scene of a task drawn from its distribution with `seed` (the task's config with the drawn
+/// floor, masses, starts and goal).
+#[wasm_bindgen(js_name = drawScene, unchecked_return_type = "TaskConfig")]
+pub fn draw_scene(
+    #[wasm_bindgen(unchecked_param_type = "string")] task: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "number")] seed: JsValue,
+) -> Result<JsValue, JsError> {
+    let cfg = TaskConfig::named(&string(&task, "task")?).map_err(js)?;
+    let seed = integer(&seed, "seed", MAX_SAFE_INTEGER)?;
+    to_js(&SceneDistribution::for_task(&cfg).draw_seeded(&cfg, seed).map_err(js)?)
+}
+
+/// Checks that a scene (a task config with fixed starts, as a page built it) lies inside the
+/// distribution of the task's scenes, which the physics-aware policies were trained on. Throws an
+/// error naming the first thing outside and why; returns nothing if the scene is inside.
+#[wasm_bindgen(js_name = checkScene)]
+pub fn check_scene(
+    #[wasm_bindgen(unchecked_param_type = "string")] task: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "TaskConfig")] config: JsValue,
+) -> Result<(), JsError> {
+    let base = TaskConfig::named(&string(&task, "task")?).map_err(js)?;
+    let scene: TaskConfig = from_js(&config, "scene")?;
+    let scene = TaskConfig { layout: Layout::Fixed, ..scene };
+    SceneDistribution::for_task(&base).check(&scene).map_err(js)
+}
+
+/// The names of the paper's scenes (`friction`, `mass-0` to `mass-7`, `mass-near-0` to
+/// `mass-near-3`), each a member of its task's distribution.
+#[wasm_bindgen(js_name = sceneNames)]
+pub fn scene_names_js() -> Vec<String> {
+    scene_names()
+}
+
+/// A named scene of the paper's, as a task config with fixed starts.
+#[wasm_bindgen(js_name = namedScene, unchecked_return_type = "TaskConfig")]
+pub fn named_scene_js(
+    #[wasm_bindgen(unchecked_param_type = "string")] name: JsValue,
+) -> Result<JsValue, JsError> {
+    to_js(&named_scene(&string(&name, "scene")?).map_err(js)?)
 }
 
 #[wasm_bindgen(typescript_custom_section)]

@@ -143,6 +143,10 @@ struct TrainArgs {
     /// Episodes have no budget until this fraction of training (default 0).
     #[arg(long, default_value_t = 0.0)]
     budget_after: f64,
+    /// Weight of the energy shaping of episodes with a budget: the energy a step wastes, priced
+    /// by the budget's tightness (default 0).
+    #[arg(long, default_value_t = 0.0)]
+    energy_shaping: f64,
 }
 
 impl TrainArgs {
@@ -203,6 +207,7 @@ impl TrainArgs {
             approach_shaping: self.approach_shaping,
             behind_share: self.behind_share,
             budget_after: self.budget_after,
+            energy_shaping: self.energy_shaping,
             threads: self.threads,
         };
         recipe.validate()?;

@@ -1,0 +1,238 @@
+//! Drawn scenes, the scene observation, energy budgets as a condition, and the measures that must
+//! read the floor itself (alpha(tau) with the bands swapped or turned).
+#![cfg(not(target_arch = "wasm32"))]
+
+use pushwork::env::pushing::observation_names;
+use pushwork::env::RewardCase;
+use pushwork::eval::{evaluate, EvalOptions, EvalScenes};
+use pushwork::io::PolicyFile;
+use pushwork::math::SeededRng;
+use pushwork::rl::Policy;
+use pushwork::sim::Floor;
+use pushwork::task::{BudgetRule, Layout, ObservationFrame, SceneDistribution, TaskConfig};
+use pushwork::train::Recipe;
+use pushwork::{CostVariant, Env};
+use rand_xoshiro::rand_core::SeedableRng;
+
+/// Pushes straight ahead for `steps` actions from the task's start; returns the env.
+fn push_ahead(cfg: TaskConfig, steps: usize) -> Env {
+    let mut env = Env::new(cfg, CostVariant::None).unwrap();
+    env.reset(0).unwrap();
+    for _ in 0..steps {
+        if env.step(0).unwrap().terminated {
+            break;
+        }
+    }
+    env
+}
+
+#[test]
+fn alpha_reads_the_floor_when_the_bands_are_swapped() {
+    // The paper's start pushes the box along y = -0.4. With the bands swapped that row is the
+    // rough band (mu 0.8), so the box spends none of its path on the slippery one: alpha 0 (it
+    // was 1 when alpha counted the path below the line whatever the mu).
+    let mut swapped = TaskConfig::friction();
+    swapped.floor.mu_below = 0.8;
+    swapped.floor.mu_above = 0.2;
+    let env = push_ahead(swapped, 25);
+    let s = env.recorder().summary;
+    assert!(env.recorder().path_length[0] > 0.5);
+    assert_eq!(s.alpha, 0.0, "the box stayed on the rough band");
+    assert!((s.rough_path - env.recorder().path_length[0]).abs() < 1e-12);
+    // The paper's floor: all of it on the slippery band.
+    let env = push_ahead(TaskConfig::friction(), 25);
+    assert!((env.recorder().summary.alpha - 1.0).abs() < 1e-12);
+    assert!(env.recorder().summary.rough_path.abs() < 1e-12);
+    // A vertical line at x = -0.6: the box crosses it, so alpha is the share of its path left of
+    // the line when the left band is the slippery one (an unturned square box's slippery share
+    // falls linearly across the line, so the straddle counts half each way), and the share right
+    // of it when the bands are swapped.
+    let mut vertical = TaskConfig::friction();
+    vertical.floor = Floor { mu_below: 0.2, mu_above: 0.8, split_y: 0.0, split_x: Some(-0.6) };
+    for swap in [false, true] {
+        if swap {
+            vertical.floor = Floor { mu_below: 0.8, mu_above: 0.2, ..vertical.floor };
+        }
+        let env = push_ahead(vertical.clone(), 25);
+        let path = &env.recorder().box_paths[0];
+        let (x0, x1) = (path[0][0] as f64, path[path.len() - 1][0] as f64);
+        let left = (-0.6 - x0) / (x1 - x0);
+        let want = if swap { 1.0 - left } else { left };
+        let alpha = env.recorder().summary.alpha;
+        assert!(left > 0.2 && left < 0.8, "{left}");
+        assert!((alpha - want).abs() < 0.02, "swapped {swap}: alpha {alpha}, share of the path {want}");
+    }
+    // One mu everywhere: no slippery band, alpha undefined.
+    let mut one = TaskConfig::friction();
+    one.floor = Floor::uniform(0.5);
+    let s = push_ahead(one, 10).recorder().summary;
+    assert!(s.alpha.is_nan() && s.rough_path.is_nan());
+}
+
+#[test]
+fn a_budget_ends_the_episode_that_spends_more() {
+    let mut cfg = TaskConfig::friction();
+    cfg.budget = BudgetRule::Joules { joules: 5.0 };
+    let mut env = Env::new(cfg.clone(), CostVariant::None).unwrap();
+    env.reset(0).unwrap();
+    assert_eq!(env.budget(), Some(5.0));
+    let mut spent = 0.0;
+    let (last, reward) = loop {
+        let s = env.step(0).unwrap();
+        spent += s.info.pushing_energy;
+        if s.terminated || s.truncated {
+            break (s.info, s.reward);
+        }
+        assert!(spent <= 5.0);
+    };
+    assert!(last.over_budget && !last.success && last.case == RewardCase::OverBudget);
+    assert_eq!(reward, cfg.over_budget_reward);
+    let summary = env.recorder().summary;
+    assert!(summary.over_budget && summary.pushing_energy > 5.0 && summary.budget == Some(5.0));
+    // A factor counts the scene's least energy at the start: 80.2 J in the paper's scene.
+    cfg.budget = BudgetRule::Factor { factor: 1.5 };
+    let mut env = Env::new(cfg, CostVariant::None).unwrap();
+    env.reset(0).unwrap();
+    let least = env.least_energy();
+    assert!((79.5..81.0).contains(&least), "{least}");
+    assert!((env.budget().unwrap() - 1.5 * least).abs() < 1e-9);
+    // Set during an episode, a budget applies at once, and a bad one is refused.
+    env.set_budget(BudgetRule::None).unwrap();
+    assert_eq!(env.budget(), None);
+    assert!(env.set_budget(BudgetRule::Factor { factor: f64::NAN }).is_err());
+    assert!(env
+        .set_budget(BudgetRule::Joules { joules: -1.0 })
+        .unwrap_err()
+        .to_string()
+        .contains("budget.joules"));
+}
+
+fn scene_env(task: &str, budget: BudgetRule) -> Env {
+    let mut cfg = TaskConfig::named(task).unwrap();
+    cfg.observation = ObservationFrame::Scene;
+    cfg.budget = budget;
+    Env::new(cfg, CostVariant::None).unwrap()
+}
+
+#[test]
+fn the_scene_observation_names_every_component_and_sees_the_physics() {
+    for task in ["friction", "mass"] {
+        let mut env = scene_env(task, BudgetRule::None);
+        let names = env.observation_names();
+        assert_eq!(names.len(), env.observation_size());
+        assert_eq!(names, observation_names(env.config()));
+        env.reset(0).unwrap();
+        assert!(env.obs().iter().all(|x| x.is_finite()));
+    }
+    let at = |env: &Env, name: &str| {
+        let i = env.observation_names().iter().position(|n| n == name).unwrap();
+        env.obs()[i]
+    };
+    let mut env = scene_env("friction", BudgetRule::None);
+    env.reset(0).unwrap();
+    // The paper's floor seen from the paper's start (heading 0): the normal from the slippery
+    // band to the rough one points up (+y), the robot 0.4 m on the slippery side.
+    assert_eq!((at(&env, "floor.mu_slippery"), at(&env, "floor.mu_rough")), (0.2, 0.8));
+    assert!((at(&env, "floor.normal_y") - 1.0).abs() < 1e-6 && at(&env, "floor.normal_x").abs() < 1e-6);
+    assert!((at(&env, "floor.robot_side") + 0.4).abs() < 1e-6);
+    assert_eq!(at(&env, "box0.mass"), 10.0);
+    assert_eq!((at(&env, "budget.on"), at(&env, "budget.slack")), (0.0, 4.0));
+    // The same start with the bands swapped: the normal turns round and the robot is on the
+    // rough side; the observation differs, so the policy can tell.
+    let mut cfg = env.config().clone();
+    cfg.floor = Floor { mu_below: 0.8, mu_above: 0.2, ..cfg.floor };
+    let mut swapped = Env::new(cfg, CostVariant::None).unwrap();
+    swapped.reset(0).unwrap();
+    assert!((at(&swapped, "floor.normal_y") + 1.0).abs() < 1e-6);
+    assert!((at(&swapped, "floor.robot_side") - 0.4).abs() < 1e-6);
+    // A budget of 1.2 times the least energy: factor 1.2, the slack the same at the start, and
+    // the slack falls as the robot pushes wastefully (into the rough band).
+    let mut env = scene_env("friction", BudgetRule::Factor { factor: 1.2 });
+    env.reset(0).unwrap();
+    assert_eq!(at(&env, "budget.on"), 1.0);
+    assert!((at(&env, "budget.factor") - 1.2).abs() < 1e-6 && (at(&env, "budget.slack") - 1.2).abs() < 1e-6);
+    // The mass task: each box's mass, lightest first.
+    let mut env = scene_env("mass", BudgetRule::None);
+    env.reset_with(0, Some(1)).unwrap();
+    assert_eq!((at(&env, "box0.mass"), at(&env, "box1.mass")), (10.0, 50.0));
+}
+
+#[test]
+fn drawn_layouts_draw_a_scene_per_reset() {
+    let mut cfg = TaskConfig::friction();
+    cfg.layout = Layout::Drawn { scenes: SceneDistribution::friction() };
+    cfg.observation = ObservationFrame::Scene;
+    let mut env = Env::new(cfg.clone(), CostVariant::None).unwrap();
+    env.reset(5).unwrap();
+    let first = env.config().clone();
+    let obs = env.obs().to_vec();
+    assert_eq!(first.layout, Layout::Fixed);
+    SceneDistribution::friction().check(&first).unwrap();
+    env.reset(6).unwrap();
+    assert_ne!(env.config(), &first);
+    env.reset(5).unwrap();
+    assert_eq!(env.config(), &first);
+    assert_eq!(env.obs(), &obs[..]);
+    assert!(env.reset_with(5, Some(0)).is_err(), "no numbered configurations");
+    assert_eq!(env.task().layout, cfg.layout);
+}
+
+#[test]
+fn a_policy_file_written_for_another_observation_layout_is_refused() {
+    let recipe = Recipe {
+        drawn_scenes: true,
+        observation: Some(ObservationFrame::Scene),
+        steps: 256,
+        ppo: pushwork::train::PpoOverrides {
+            num_envs: Some(1),
+            minibatch_size: Some(64),
+            ..Default::default()
+        },
+        ..Recipe::new("friction", CostVariant::None)
+    };
+    let trained = recipe.train("test".into(), |_| {}).unwrap();
+    let text = trained.file.to_json().unwrap();
+    let file = PolicyFile::from_json(&text).unwrap();
+    assert_eq!(file.observation, observation_names(file.task_config.as_ref().unwrap()));
+    let mut other = file.clone();
+    other.observation.swap(0, 5);
+    let err = PolicyFile::from_json(&other.to_json().unwrap()).unwrap_err().to_string();
+    assert!(err.contains("observation") && err.contains("layout"), "{err}");
+}
+
+#[test]
+fn evaluation_draws_scenes_and_measures_each_episode_against_its_own_budget() {
+    let mut cfg = TaskConfig::friction();
+    cfg.observation = ObservationFrame::Scene;
+    let env = Env::new(cfg.clone(), CostVariant::None).unwrap();
+    let policy = Policy::new(env.observation_size(), 4, &[16], &mut SeededRng::seed_from_u64(1));
+    let opts = EvalOptions {
+        episodes: 6,
+        start_noise: 0.0,
+        scenes: EvalScenes::Random { seed: 40 },
+        budget_rule: BudgetRule::Factor { factor: 2.0 },
+        trajectories: true,
+        ..Default::default()
+    };
+    let report = evaluate(&policy, &cfg, CostVariant::None, &opts).unwrap();
+    let d = SceneDistribution::friction();
+    for (i, run) in report.runs.iter().enumerate() {
+        let scene = run.scene.as_ref().unwrap();
+        assert_eq!(scene.floor, d.draw_seeded(&cfg, 40 + i as u64).unwrap().floor);
+        let s = run.summary;
+        assert!((s.budget.unwrap() - 2.0 * s.least_energy).abs() < 1e-9);
+        assert_eq!(run.box_least.len(), 1);
+        assert!(
+            run.straight_energy >= s.least_energy * (1.0 - 1e-9),
+            "{} < {}",
+            run.straight_energy,
+            s.least_energy
+        );
+    }
+    let within = report.runs.iter().filter(|r| r.summary.pushing_energy <= r.summary.budget.unwrap()).count();
+    assert_eq!(report.within_budget, within as f64 / 6.0);
+    // Drawn scenes take no edits.
+    let bad =
+        EvalOptions { edits: pushwork::task::Edits { mu_below: Some(0.3), ..Default::default() }, ..opts };
+    assert!(evaluate(&policy, &cfg, CostVariant::None, &bad).is_err());
+}
