@@ -5,10 +5,11 @@
 //! policy of a trained file if one is given, under that file's cost variant and running bounds.
 //!
 //! `cargo run --release --example scripted_push -- [policy.json]`
+use pushwork::env::Env;
 use pushwork::io::PolicyFile;
 use pushwork::math::DVec2;
 use pushwork::rl::PolicyScratch;
-use pushwork::{CostVariant, Env, TaskConfig};
+use pushwork::task::{CostVariant, TaskConfig};
 
 const TURN_TOL: f64 = 0.12;
 

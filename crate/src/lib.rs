@@ -5,13 +5,13 @@
 //! The crate is layered, lowest first: each layer imports only from itself and the layers listed
 //! before it (a test, `tests/layers.rs`, fails on an import that breaks the order or closes a
 //! circle):
-//! * [`error`]: the one error type;
+//! * [`Error`]: the one error type (module `error`);
 //! * [`math`]: the vector type, the seeded generator, range checks;
 //! * [`palette`]: the scene's colours, shared by every renderer;
 //! * [`sim`]: the friction field, the robot's drive and the rapier world (the only code that
 //!   touches rapier);
 //! * [`task`]: the two tasks as validated data, their layouts, and the physical cost;
-//! * [`env`]: the Gymnasium-style env, its recorder, the vectorised env, digests, CartPole;
+//! * [`mod@env`]: the Gymnasium-style env, its recorder, the vectorised env, digests, CartPole;
 //! * [`rl`]: the MLP, the policy and PPO;
 //! * [`io`]: the policy file; [`eval`]: greedy evaluation and the paper's metrics;
 //! * [`train`]: the one training recipe and checkpoints; `grid` (native only): the paper's grid
@@ -19,7 +19,8 @@
 //! * `web` (wasm32 only): the JavaScript facade.
 //!
 //! ```
-//! use pushwork::{CostVariant, Env};
+//! use pushwork::env::Env;
+//! use pushwork::task::CostVariant;
 //!
 //! let mut env = Env::named("friction", CostVariant::PushingRunning)?;
 //! assert_eq!((env.observation_size(), env.action_count()), (8, 4));
@@ -32,7 +33,7 @@
 #![warn(missing_docs)]
 
 pub mod env;
-pub mod error;
+mod error;
 pub mod eval;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod grid;
@@ -46,10 +47,7 @@ pub mod train;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 
-pub use env::{Env, EpisodeSummary, Info, Step, VecEnv};
 pub use error::Error;
-pub use sim::Action;
-pub use task::{CostVariant, Normaliser, TaskConfig};
 
 /// The README's Rust example, compiled and run as a doc test.
 #[cfg(doctest)]

@@ -4,10 +4,13 @@
 //! released box turns all its kinetic energy into friction work and stops where it should.
 #![cfg(not(target_arch = "wasm32"))]
 
+use pushwork::env::Env;
 use pushwork::math::{DVec2, SeededRng};
+use pushwork::sim::Pose;
 use pushwork::sim::{Action, World, GRAVITY};
-use pushwork::task::{BoxSpec, Pose, TaskConfig};
-use pushwork::{CostVariant, Env};
+use pushwork::task::CostVariant;
+use pushwork::task::{BoxSpec, TaskConfig};
+
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 
 /// The robot's largest forward force: two wheels at the torque limit (N).
@@ -188,7 +191,7 @@ fn a_released_box_turns_its_kinetic_energy_into_friction_work_and_stops_where_it
         if v0 == 0.0 {
             // A pure spin decelerates at mu p I / j.
             let s = 0.4529;
-            let alpha = mu * m * GRAVITY / (s * s) * pushwork::sim::geometry::lever_integral(s, s) / j;
+            let alpha = mu * m * GRAVITY / (s * s) * pushwork::sim::lever_integral(s, s) / j;
             let stop = spin * spin / (2.0 * alpha);
             assert!(
                 ((a1 - a0).abs() - stop).abs() <= 0.01 * stop,
@@ -223,7 +226,7 @@ fn exact_work_is_at_most_the_papers_energy_of_each_substeps_motion() {
                         let dx = (end.centre - start.centre).length();
                         let mu = 0.5 * (cfg.floor.mean_mu(start) + cfg.floor.mean_mu(&end));
                         let bs = cfg.boxes[i];
-                        let e_t = pushwork::task::cost::pushing_energy(
+                        let e_t = pushwork::task::pushing_energy(
                             mu,
                             bs.mass,
                             bs.size_x,
@@ -235,8 +238,8 @@ fn exact_work_is_at_most_the_papers_energy_of_each_substeps_motion() {
                             // The rounding of f32 poses: a few ulps of the centre and of the angle,
                             // charged at the largest friction.
                             let mu_max = cfg.floor.mu_below.max(cfg.floor.mu_above);
-                            let lever = pushwork::sim::geometry::lever_integral(bs.size_x, bs.size_y)
-                                / (bs.size_x * bs.size_y);
+                            let lever =
+                                pushwork::sim::lever_integral(bs.size_x, bs.size_y) / (bs.size_x * bs.size_y);
                             let ulps = 4.0
                                 * f32::EPSILON as f64
                                 * (1.0 + end.centre.length() + lever * std::f64::consts::PI);

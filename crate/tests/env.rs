@@ -3,10 +3,14 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use pushwork::env::{rollout_digest, RewardCase};
+use pushwork::env::{Env, VecEnv};
 use pushwork::math::DVec2;
 use pushwork::math::SeededRng as EnvRng;
+use pushwork::sim::Action;
+use pushwork::task::CostVariant;
 use pushwork::task::{Layout, TaskConfig};
-use pushwork::{Action, CostVariant, Env, Error, VecEnv};
+use pushwork::Error;
+
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 
 /// Golden digests of `rollout_digest(task, pushing-running, 7, 3000)`. They pin the simulation bit
@@ -141,7 +145,7 @@ fn collisions_cost_and_end_the_episode() {
     let mut cfg = TaskConfig::friction();
     cfg.max_collisions = 3;
     // Face the west wall, 0.5 m away.
-    cfg.robot_start = pushwork::task::Pose { x: -2.9, y: -1.5, angle: std::f64::consts::PI };
+    cfg.robot_start = pushwork::sim::Pose { x: -2.9, y: -1.5, angle: std::f64::consts::PI };
     let mut env = Env::new(cfg, CostVariant::None).unwrap();
     env.reset(0).unwrap();
     let mut collisions = 0;

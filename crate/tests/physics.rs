@@ -3,11 +3,12 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use pushwork::math::DVec2;
-use pushwork::sim::geometry::lever_integral;
+use pushwork::sim::lever_integral;
+use pushwork::sim::Pose;
 use pushwork::sim::World;
 use pushwork::sim::{Floor, GRAVITY};
-use pushwork::task::cost::pushing_energy;
-use pushwork::task::{Pose, TaskConfig};
+use pushwork::task::pushing_energy;
+use pushwork::task::TaskConfig;
 
 /// A world of the friction task with the robot parked in a corner and box 0 at `b`.
 fn world_with_box(mut cfg: TaskConfig, b: Pose) -> World {
@@ -122,7 +123,7 @@ fn pushed_box_never_tunnels_through_the_wall_or_the_robot() {
     // Drive straight at the east wall and keep pushing for 30 s.
     let mut pushed = 0;
     for _ in 0..300 {
-        w.step(cfg.robot.command(pushwork::Action::Forward), cfg.substeps);
+        w.step(cfg.robot.command(pushwork::sim::Action::Forward), cfg.substeps);
         pushed += w.box_steps()[0].pushed as u32;
         let (b, _) = w.box_pose(0);
         let (r, _) = w.robot_pose();
@@ -152,7 +153,7 @@ fn standard_push_work(substeps: u32) -> f64 {
     let mut w = World::new(&cfg.scene(), &cfg.robot_start, &[cfg.boxes[0].start]);
     let mut work = 0.0;
     for k in 0..60 {
-        let action = if k < 40 { pushwork::Action::Forward } else { pushwork::Action::Stop };
+        let action = if k < 40 { pushwork::sim::Action::Forward } else { pushwork::sim::Action::Stop };
         w.step(cfg.robot.command(action), cfg.substeps);
         work += w.box_steps()[0].exact_work;
     }

@@ -3,9 +3,10 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use pushwork::env::CartPole;
+use pushwork::env::Env;
 use pushwork::io::PolicyFile;
 use pushwork::rl::ppo::{PpoConfig, Trainer, TrainerState};
-use pushwork::{CostVariant, Env, TaskConfig};
+use pushwork::task::{CostVariant, TaskConfig};
 
 /// The CartPole settings of the tests and the bench (CleanRL's, with our default observation and
 /// reward normalisation).
@@ -139,7 +140,7 @@ fn evaluation_visits_every_configuration_and_reports_the_metrics() {
 /// action 0 with probability 0.3: the constraint binds, and the return is 0.3.
 struct Bandit {
     obs: [f32; 2],
-    summary: pushwork::EpisodeSummary,
+    summary: pushwork::env::EpisodeSummary,
 }
 
 impl pushwork::env::Environment for Bandit {
@@ -150,12 +151,12 @@ impl pushwork::env::Environment for Bandit {
         2
     }
     fn reset_env(&mut self, _seed: u64) -> Result<(), pushwork::Error> {
-        self.summary = pushwork::EpisodeSummary::default();
+        self.summary = pushwork::env::EpisodeSummary::default();
         Ok(())
     }
     fn step_env(&mut self, action: usize) -> Result<pushwork::env::Transition, pushwork::Error> {
         let (reward, joules) = if action == 0 { (1.0, 1.0) } else { (0.0, 0.0) };
-        self.summary = pushwork::EpisodeSummary {
+        self.summary = pushwork::env::EpisodeSummary {
             steps: 1,
             episode_return: reward,
             success: true,
@@ -168,7 +169,7 @@ impl pushwork::env::Environment for Bandit {
     fn observation(&self) -> &[f32] {
         &self.obs
     }
-    fn summary(&self) -> pushwork::EpisodeSummary {
+    fn summary(&self) -> pushwork::env::EpisodeSummary {
         self.summary
     }
 }

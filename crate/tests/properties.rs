@@ -3,8 +3,9 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use proptest::prelude::*;
+use pushwork::env::Env;
+use pushwork::task::CostVariant;
 use pushwork::task::TaskConfig;
-use pushwork::{CostVariant, Env};
 
 fn variant() -> impl Strategy<Value = CostVariant> {
     prop::sample::select(CostVariant::ALL.to_vec())

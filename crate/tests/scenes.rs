@@ -2,16 +2,18 @@
 //! read the floor itself (alpha(tau) with the bands swapped or turned).
 #![cfg(not(target_arch = "wasm32"))]
 
-use pushwork::env::pushing::observation_names;
+use pushwork::env::observation_names;
+use pushwork::env::Env;
 use pushwork::env::RewardCase;
 use pushwork::eval::{evaluate, EvalOptions, EvalScenes};
 use pushwork::io::PolicyFile;
 use pushwork::math::SeededRng;
 use pushwork::rl::Policy;
 use pushwork::sim::Floor;
+use pushwork::task::CostVariant;
 use pushwork::task::{BudgetRule, Layout, ObservationFrame, SceneDistribution, TaskConfig};
 use pushwork::train::Recipe;
-use pushwork::{CostVariant, Env};
+
 use rand_xoshiro::rand_core::SeedableRng;
 
 /// Pushes straight ahead for `steps` actions from the task's start; returns the env.

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use pushwork::eval::{evaluate, EvalOptions, EvalReport};
 use pushwork::io::PolicyFile;
 use pushwork::math::DVec2;
-use pushwork::task::edits::Edits;
+use pushwork::task::Edits;
 
 fn root() -> String {
     format!("{}/..", env!("CARGO_MANIFEST_DIR"))

@@ -4,10 +4,10 @@
 //! bit. (The JS side of the boundary, with random values of every type, is `tests/boundary.test.mjs`.)
 #![cfg(target_arch = "wasm32")]
 
-use pushwork::web::env::JsEnv;
-use pushwork::web::policy::JsPolicy;
 use pushwork::web::rollout_digest;
-use pushwork::web::trainer::JsTrainer;
+use pushwork::web::JsEnv;
+use pushwork::web::JsPolicy;
+use pushwork::web::JsTrainer;
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 

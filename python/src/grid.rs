@@ -55,7 +55,7 @@ fn grid_finished(cell_json: &str, budget_json: &str, runs: &str) -> PyResult<boo
 #[pyfunction]
 fn grid_run_cell(py: Python<'_>, cell_json: &str, budget_json: &str, runs: &str) -> PyResult<f64> {
     let (c, b) = (cell_from(cell_json)?, budget_from(budget_json)?);
-    pushwork::io::fs::create_dir_all(Path::new(runs)).map_err(to_py)?;
+    pushwork::io::create_dir_all(Path::new(runs)).map_err(to_py)?;
     let runs = runs.to_string();
     let run = py.detach(|| pushwork::grid::run_cell(&c, &b, Path::new(&runs))).map_err(to_py)?;
     Ok(run.report.success_rate)

@@ -16,12 +16,14 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use pushwork::io::policy_file::PolicyFile;
-use pushwork::rl::policy::PolicyScratch;
+use pushwork::env::{EpisodeSummary, Info};
+use pushwork::io::PolicyFile;
 use pushwork::rl::ppo::UpdateStats;
+use pushwork::rl::PolicyScratch;
 use pushwork::task::Edits;
+use pushwork::task::{CostVariant, TaskConfig};
 use pushwork::train::Recipe;
-use pushwork::{CostVariant, EpisodeSummary, Error, Info, TaskConfig};
+use pushwork::Error;
 
 create_exception!(
     _pushwork,
@@ -94,10 +96,10 @@ pub(crate) fn summary_dict<'py>(py: Python<'py>, s: &EpisodeSummary) -> PyResult
     Ok(d)
 }
 
-/// One env of a task (the Rust `pushwork::Env`).
+/// One env of a task (the Rust `pushwork::env::Env`).
 #[pyclass(module = "pushwork._pushwork")]
 struct Env {
-    env: pushwork::Env,
+    env: pushwork::env::Env,
 }
 
 #[pymethods]
@@ -107,7 +109,7 @@ impl Env {
     fn new(config_json: &str, cost: &str) -> PyResult<Self> {
         let cfg = config_from_json(config_json)?;
         let variant = CostVariant::parse(cost).map_err(to_py)?;
-        Ok(Env { env: pushwork::Env::new(cfg, variant).map_err(to_py)? })
+        Ok(Env { env: pushwork::env::Env::new(cfg, variant).map_err(to_py)? })
     }
 
     /// Observation length.
@@ -416,8 +418,8 @@ fn train(
     let (json, csv) = result?;
     if let Some(out) = out {
         let path = std::path::Path::new(&out);
-        pushwork::io::fs::write_atomically(path, json.as_bytes()).map_err(to_py)?;
-        pushwork::io::fs::write_atomically(&path.with_extension("csv"), csv.as_bytes()).map_err(to_py)?;
+        pushwork::io::write_atomically(path, json.as_bytes()).map_err(to_py)?;
+        pushwork::io::write_atomically(&path.with_extension("csv"), csv.as_bytes()).map_err(to_py)?;
     }
     Ok(json)
 }
@@ -470,7 +472,7 @@ fn default_recipe_json() -> PyResult<String> {
 fn _pushwork(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PushworkError", m.py().get_type::<PushworkError>())?;
     m.add("TASK_VERSION", pushwork::task::TASK_VERSION)?;
-    m.add("POLICY_FORMAT_VERSION", pushwork::io::policy_file::VERSION)?;
+    m.add("POLICY_FORMAT_VERSION", pushwork::io::VERSION)?;
     m.add_class::<Env>()?;
     m.add_class::<vec_env::VecEnv>()?;
     m.add_class::<Policy>()?;

@@ -145,7 +145,7 @@ impl Canvas {
 }
 
 /// The scene of `env` as `height x width x 3` bytes (row-major RGB).
-pub fn draw(env: &pushwork::Env, width: usize, height: usize, paths: bool) -> Vec<u8> {
+pub fn draw(env: &pushwork::env::Env, width: usize, height: usize, paths: bool) -> Vec<u8> {
     let cfg: &TaskConfig = env.config();
     let r = cfg.room;
     let pad = 6.0;

@@ -11,8 +11,10 @@ use pyo3::types::PyList;
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use rayon::prelude::*;
 
+use pushwork::env::EpisodeSummary;
 use pushwork::math::SeededRng;
-use pushwork::{CostVariant, EpisodeSummary, Error, TaskConfig};
+use pushwork::task::{CostVariant, TaskConfig};
+use pushwork::Error;
 
 use crate::{json_err, summary_dict, to_py};
 
@@ -34,7 +36,7 @@ struct Out {
 
 /// One env with its episode-seed generator and its outputs.
 struct Slot {
-    env: pushwork::Env,
+    env: pushwork::env::Env,
     rng: SeededRng,
     obs: Vec<f32>,
     final_obs: Vec<f32>,
@@ -136,7 +138,7 @@ impl VecEnv {
         let variant = CostVariant::parse(cost).map_err(to_py)?;
         let mut slots = Vec::with_capacity(num_envs);
         for _ in 0..num_envs {
-            let env = pushwork::Env::new(cfg.clone(), variant).map_err(to_py)?;
+            let env = pushwork::env::Env::new(cfg.clone(), variant).map_err(to_py)?;
             let k = env.observation_size();
             slots.push(Slot {
                 env,
@@ -203,7 +205,7 @@ impl VecEnv {
             return Err(to_py(Error::Length { what: "actions", got: a.len(), expected: n }));
         }
         for &x in a {
-            pushwork::Action::from_index(x).map_err(to_py)?;
+            pushwork::sim::Action::from_index(x).map_err(to_py)?;
         }
         let a: Vec<i64> = a.to_vec();
         let a = &a;

@@ -6,8 +6,8 @@ use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use crate::env::pushing::Env;
 use crate::error::Error;
 use crate::math::{Fnv1a, SeededRng};
-use crate::sim::robot::Action;
-use crate::task::cost::CostVariant;
+use crate::sim::Action;
+use crate::task::CostVariant;
 
 /// The digest of a reproducible rollout: `steps` actions drawn from a xoshiro seeded with
 /// `seed`, episodes reset with successive seeds. Used by the golden-digest tests natively and in

@@ -1,24 +1,24 @@
-//! The environments: the pushing env shared by both tasks ([`pushing`]), what a step returns
-//! ([`info`]), the episode recorder ([`recorder`]), N envs stepped together ([`vec_env`]), the
-//! rollout digests that pin the simulation ([`digest`]), and CartPole, the learner's reference
-//! problem ([`cartpole`]). [`Environment`] is what a learner needs of any of them.
+//! The environments: the pushing env shared by both tasks (`pushing`), what a step returns
+//! (`info`), the episode recorder (`recorder`), N envs stepped together (`vec_env`), the
+//! rollout digests that pin the simulation (`digest`), and CartPole, the learner's reference
+//! problem (`cartpole`). [`Environment`] is what a learner needs of any of them.
 
-pub mod cartpole;
-pub mod digest;
-pub mod info;
-pub mod pushing;
-pub mod recorder;
-pub mod vec_env;
+mod cartpole;
+mod digest;
+mod info;
+mod pushing;
+mod recorder;
+mod vec_env;
 
-pub use self::cartpole::CartPole;
+pub use self::cartpole::{CartPole, MAX_STEPS};
 pub use self::digest::rollout_digest;
 pub use self::info::{Info, RewardCase, Step};
-pub use self::pushing::Env;
+pub use self::pushing::{observation_names, observation_size, Env, BUDGET_RATIO_CAP};
 pub use self::recorder::{EpisodeSummary, Recorder};
 pub use self::vec_env::VecEnv;
 
 use crate::error::Error;
-use crate::task::cost::StepEnergy;
+use crate::task::StepEnergy;
 
 /// What one step of an environment gives a learner.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

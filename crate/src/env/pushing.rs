@@ -39,7 +39,7 @@
 //!
 //! ## Starting State
 //! The task's layout: fixed starts, turned configurations, or a scene drawn from a distribution
-//! ([`crate::task::scenes`]); then each start moved by up to `start_noise`.
+//! ([`crate::task`]); then each start moved by up to `start_noise`.
 //!
 //! ## Episode End
 //! Terminated on success (box 0's centre in the region; exactly one box centre out of the
@@ -56,13 +56,13 @@ use crate::env::info::{Info, RewardCase, Step};
 use crate::env::recorder::Recorder;
 use crate::error::Error;
 use crate::math::{uniform, DVec2, Fnv1a, SeededRng};
-use crate::sim::geometry::{Footprint, Pose};
-use crate::sim::robot::Action;
-use crate::sim::world::{Scene, World, MAX_BOXES};
-use crate::task::budget::BudgetRule;
-use crate::task::config::{Goal, Layout, ObservationFrame, RewardRule, TaskConfig};
-use crate::task::cost::{footprint_travel, pushing_energy, CostVariant, Normaliser, StepEnergy};
-use crate::task::to_go::{box_energy_to_go, distance_to_go, distance_to_work, energy_to_go};
+use crate::sim::Action;
+use crate::sim::{Footprint, Pose};
+use crate::sim::{Scene, World, MAX_BOXES};
+use crate::task::BudgetRule;
+use crate::task::{box_energy_to_go, distance_to_go, distance_to_work, energy_to_go};
+use crate::task::{footprint_travel, pushing_energy, CostVariant, Normaliser, StepEnergy};
+use crate::task::{Goal, Layout, ObservationFrame, RewardRule, TaskConfig};
 
 /// The components of the scene observation, part by part (see the module docs).
 const ROBOT_PART: [&str; 6] = ["x", "y", "cos", "sin", "speed", "turn_rate"];
@@ -240,7 +240,7 @@ impl Env {
     }
 
     /// The least pushing energy still needed to reach the goal from where the boxes are (J; 0
-    /// before the first reset): see [`crate::task::to_go::energy_to_go`].
+    /// before the first reset): see [`crate::task::energy_to_go`].
     pub fn energy_to_go(&self) -> f64 {
         if self.world.is_some() {
             self.to_go

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::task::cost::{EnergyKind, StepEnergy};
+use crate::task::{EnergyKind, StepEnergy};
 
 /// A compact summary of a finished episode (no allocation).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -38,7 +38,7 @@ pub struct EpisodeSummary {
     /// one mu).
     #[serde(default = "crate::math::nan", deserialize_with = "crate::math::nan_or_f64")]
     pub rough_path: f64,
-    /// The least pushing energy of the scene at the start (J): [`crate::task::to_go::energy_to_go`].
+    /// The least pushing energy of the scene at the start (J): [`crate::task::energy_to_go`].
     #[serde(default = "crate::math::nan", deserialize_with = "crate::math::nan_or_f64")]
     pub least_energy: f64,
     /// The episode's energy budget (J), if it had one.

@@ -6,9 +6,9 @@ use crate::env::pushing::Env;
 use crate::env::recorder::EpisodeSummary;
 use crate::error::Error;
 use crate::math::SeededRng;
-use crate::sim::robot::Action;
-use crate::task::config::TaskConfig;
-use crate::task::cost::{CostVariant, Normaliser};
+use crate::sim::Action;
+use crate::task::TaskConfig;
+use crate::task::{CostVariant, Normaliser};
 
 /// N envs stepped together into flat buffers, with Gymnasium's autoreset: an env whose episode
 /// ends is reset at once, its last observation kept in `final_obs` (to bootstrap on truncation)

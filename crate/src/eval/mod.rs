@@ -4,22 +4,24 @@
 //! task's distribution, with or without an energy budget. [`evaluate`] runs the episodes
 //! ([`run_episodes`]) and then builds the report ([`EvalReport::of`]).
 
-pub mod scripted;
+mod scripted;
+
+pub use self::scripted::scripted_push_steps;
 
 use serde::{Deserialize, Serialize};
 
 use crate::env::{Env, EpisodeSummary};
 use crate::error::Error;
-use crate::io::policy_file::PolicyFile;
-use crate::rl::policy::{Policy, PolicyScratch};
-use crate::task::budget::BudgetRule;
-use crate::task::config::SceneDistribution;
-use crate::task::config::{Goal, Layout, TaskConfig};
-use crate::task::cost::{CostVariant, EnergyKind};
-use crate::task::edits::Edits;
-use crate::task::scenes::named_scene;
-use crate::task::to_go::{slippery_band_reaches_goal, straight_energy};
+use crate::io::PolicyFile;
+use crate::rl::{Policy, PolicyScratch};
+use crate::task::named_scene;
+use crate::task::BudgetRule;
+use crate::task::Edits;
+use crate::task::SceneDistribution;
 use crate::task::START_NOISE;
+use crate::task::{slippery_band_reaches_goal, straight_energy};
+use crate::task::{CostVariant, EnergyKind};
+use crate::task::{Goal, Layout, TaskConfig};
 
 /// An energy budget to report against: joules of one kind of energy.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

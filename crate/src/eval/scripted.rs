@@ -7,8 +7,8 @@
 use crate::env::Env;
 use crate::error::Error;
 use crate::math::DVec2;
-use crate::task::config::{Goal, TaskConfig};
-use crate::task::cost::CostVariant;
+use crate::task::CostVariant;
+use crate::task::{Goal, TaskConfig};
 
 /// Heading error (rad) within which the script drives forward rather than turning.
 const TURN_TOLERANCE: f64 = 0.12;
@@ -41,7 +41,7 @@ pub fn scripted_push_steps(scene: &TaskConfig, target: usize, seed: u64) -> Resu
     }
     let mut cfg = scene.clone();
     cfg.shaping = 0.0;
-    cfg.budget = crate::task::budget::BudgetRule::None;
+    cfg.budget = crate::task::BudgetRule::None;
     let mut env = Env::new(cfg, CostVariant::None)?;
     env.reset(seed)?;
     let o = env.config().circle_centre();

@@ -7,11 +7,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::eval::{evaluate_file, EnergyBudget, EvalOptions, EvalReport};
-use crate::io::fs::write_atomically;
+use crate::io::write_atomically;
 use crate::rl::ppo::{BudgetConfig, UpdateStats};
-use crate::task::config::ObservationFrame;
-use crate::task::cost::{CostVariant, EnergyKind};
+use crate::task::ObservationFrame;
 use crate::task::START_NOISE;
+use crate::task::{CostVariant, EnergyKind};
 use crate::train::Recipe;
 
 /// The grid's budget of compute: which cells it has and how long each trains.

@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use crate::grid::cell::{Budget, Run};
 use crate::rl::ppo::UpdateStats;
-use crate::task::cost::CostVariant;
+use crate::task::CostVariant;
 
 fn colour(v: CostVariant) -> RGBColor {
     match v {

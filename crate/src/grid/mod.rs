@@ -1,21 +1,24 @@
 //! The paper's grid (Figures 2 to 5) regenerated natively (`pushwork reproduce`), with CSVs, SVG
-//! figures ([`figures`]) and a markdown report ([`report`]) that sets each claim beside what was
+//! figures (`figures`) and a markdown report ([`report`]) that sets each claim beside what was
 //! measured. Native only.
 
-pub mod cell;
-pub mod figures;
-pub mod report;
+mod cell;
+mod figures;
+mod report;
 
 pub use self::cell::{finished, run_cell, Budget, Cell, Run};
-pub use self::report::{report_from_tables, Session};
+pub use self::figures::{figure_alpha, figure_curves, figure_frontier, figure_heavy};
+pub use self::report::{
+    load_average, parse_sessions, parse_summary, read_sessions, report, report_from_tables, sessions_csv,
+    summary_csv, Row, Session, SESSIONS_HEADER, SUMMARY_HEADER,
+};
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use self::report::Row;
 use crate::error::Error;
-use crate::io::fs::{create_dir_all, write_atomically};
+use crate::io::{create_dir_all, write_atomically};
 
 /// Runs the grid into `out`: policies and results per cell in `out/runs`, `summary.csv`,
 /// `curves.csv`, five SVG figures and `report.md`. A cell whose result file is already there

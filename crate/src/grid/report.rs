@@ -8,8 +8,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::error::Error;
-use crate::io::fs::read_text;
-use crate::task::cost::CostVariant;
+use crate::io::read_text;
+use crate::task::CostVariant;
 use crate::task::START_NOISE;
 use crate::train::training_shaping;
 

@@ -7,14 +7,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::env::pushing::{observation_names as task_observation_names, observation_size};
 use crate::env::Env;
+use crate::env::{observation_names as task_observation_names, observation_size};
 use crate::error::Error;
-use crate::rl::policy::Policy;
 use crate::rl::ppo::{PpoConfig, Trainer};
-use crate::sim::robot::Action;
-use crate::task::config::{TaskConfig, OLDEST_SAME_PHYSICS, TASK_VERSION};
-use crate::task::cost::{CostVariant, Normaliser};
+use crate::rl::Policy;
+use crate::sim::Action;
+use crate::task::{CostVariant, Normaliser};
+use crate::task::{TaskConfig, OLDEST_SAME_PHYSICS, TASK_VERSION};
 
 /// The `format` field of every policy file.
 pub const FORMAT: &str = "pushwork-policy";

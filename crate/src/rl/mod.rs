@@ -1,12 +1,12 @@
-//! Learning: the hand-written MLP and Adam ([`nn`]), the policy ([`policy`]), running statistics
-//! ([`stats`]) and PPO ([`ppo`]). Generic over any [`crate::env::Environment`].
+//! Learning: the hand-written MLP and Adam (`nn`), the policy (`policy`), running statistics
+//! (`stats`) and PPO ([`ppo`]). Generic over any [`crate::env::Environment`].
 
-pub mod nn;
+mod nn;
 mod parallel;
-pub mod policy;
+mod policy;
 pub mod ppo;
-pub mod stats;
+mod stats;
 
+pub use self::nn::{axpy, dot, tanh, Adam, Mlp, Tape};
 pub use self::policy::{softmax, Policy, PolicyScratch};
-pub use self::ppo::{PpoConfig, Trainer, TrainerState, UpdateStats};
 pub use self::stats::RunningMeanStd;

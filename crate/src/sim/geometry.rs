@@ -183,17 +183,6 @@ impl Polygon {
         0.5 * s
     }
 
-    /// First moment: integral of r dA (area times centroid).
-    pub fn first_moment(&self) -> DVec2 {
-        let mut m = DVec2::ZERO;
-        for i in 0..self.n {
-            let (a, b) = (self.v[i], self.v[(i + 1) % self.n]);
-            let w = a.perp_dot(b);
-            m += (a + b) * (w / 6.0);
-        }
-        m
-    }
-
     /// The moments the far-field friction series needs, in the frame of the unit vector `e`: with
     /// `u = e.r` and `n = perp(e).r`, the integrals of 1, u, n, n^2, u n and u n^2 over the
     /// polygon (each edge's triangle with the origin, in closed form).

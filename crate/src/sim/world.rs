@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::math::DVec2;
 use crate::sim::friction::{self, Floor};
-use crate::sim::geometry::{Footprint, Pose as Place, Rect};
+use crate::sim::geometry::{Footprint, Pose, Rect};
 use crate::sim::robot::{self, DriveModel, RobotSpec, SERVO_MASS_FACTOR};
 
 /// Most boxes a world holds.
@@ -48,7 +48,7 @@ pub const MAX_BOXES: usize = 8;
 #[serde(deny_unknown_fields)]
 pub struct Obstacle {
     /// Centre and orientation.
-    pub pose: Place,
+    pub pose: Pose,
     /// Size along its x axis (m).
     pub size_x: f64,
     /// Size along its y axis (m).
@@ -197,7 +197,7 @@ struct RobotDrive {
 /// A body's pose and velocity at the start of a substep, to solve it again from there.
 #[derive(Clone, Copy)]
 struct Saved {
-    pose: Pose,
+    pose: rapier2d::math::Pose,
     linvel: Vector,
     angvel: f32,
 }
@@ -304,17 +304,31 @@ fn add_walls(world: &mut PhysicsWorld, scene: &Scene) {
     }
     for o in &scene.obstacles {
         let c = ColliderBuilder::cuboid(0.5 * o.size_x as f32, 0.5 * o.size_y as f32)
-            .position(Pose::new(Vector::new(o.pose.x as f32, o.pose.y as f32), o.pose.angle as f32))
+            .position(rapier2d::math::Pose::new(
+                Vector::new(o.pose.x as f32, o.pose.y as f32),
+                o.pose.angle as f32,
+            ))
             .friction(CONTACT_FRICTION)
             .user_data(Role::Obstacle.encode());
         world.colliders.insert(c);
     }
 }
 
+/// A dynamic body at `p` that never sleeps and has continuous collision detection on (the robot
+/// and every box).
+fn moving_body(p: &Pose) -> RigidBody {
+    RigidBodyBuilder::dynamic()
+        .translation(Vector::new(p.x as f32, p.y as f32))
+        .rotation(p.angle as f32)
+        .can_sleep(false)
+        .ccd_enabled(true)
+        .build()
+}
+
 impl World {
     /// Builds the world of `scene` with the given starts (one pose per box). The scene must be
     /// valid (the task layer validates it).
-    pub fn new(scene: &Scene, robot_start: &Place, box_starts: &[Place]) -> World {
+    pub fn new(scene: &Scene, robot_start: &Pose, box_starts: &[Pose]) -> World {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters.dt = scene.dt as f32;
@@ -325,13 +339,7 @@ impl World {
         world.integration_parameters.num_internal_pgs_iterations = SOLVER_ITERATIONS;
         add_walls(&mut world, scene);
         let spec = scene.robot;
-        let rb = RigidBodyBuilder::dynamic()
-            .translation(Vector::new(robot_start.x as f32, robot_start.y as f32))
-            .rotation(robot_start.angle as f32)
-            .can_sleep(false)
-            .ccd_enabled(true)
-            .build();
-        let robot = world.bodies.insert(rb);
+        let robot = world.bodies.insert(moving_body(robot_start));
         let rc = ColliderBuilder::ball(spec.radius as f32)
             .mass(spec.mass as f32)
             .friction(CONTACT_FRICTION)
@@ -345,13 +353,7 @@ impl World {
         }
         let mut boxes = Vec::with_capacity(scene.boxes.len());
         for (i, (b, p)) in scene.boxes.iter().zip(box_starts).enumerate() {
-            let body = RigidBodyBuilder::dynamic()
-                .translation(Vector::new(p.x as f32, p.y as f32))
-                .rotation(p.angle as f32)
-                .can_sleep(false)
-                .ccd_enabled(true)
-                .build();
-            let handle = world.bodies.insert(body);
+            let handle = world.bodies.insert(moving_body(p));
             let c = ColliderBuilder::cuboid(0.5 * b.size_x as f32, 0.5 * b.size_y as f32)
                 .mass(b.mass as f32)
                 .friction(CONTACT_FRICTION)
@@ -458,19 +460,11 @@ impl World {
         self.boxes[i].user_force = f;
     }
 
-    /// Places the robot (tests): pose and zero velocity.
-    pub fn place_robot(&mut self, p: DVec2, heading: f64) {
-        let b = &mut self.world.bodies[self.robot];
-        b.set_position(Pose::new(vecf(p), heading as f32), true);
-        b.set_linvel(Vector::ZERO, true);
-        b.set_angvel(0.0, true);
-    }
-
     /// Places box `i` (tests and demos): pose and zero velocity.
     pub fn place_box(&mut self, i: usize, p: DVec2, angle: f64) {
         self.boxes[i].grip = Grip::Held;
         let b = &mut self.world.bodies[self.boxes[i].handle];
-        b.set_position(Pose::new(vecf(p), angle as f32), true);
+        b.set_position(rapier2d::math::Pose::new(vecf(p), angle as f32), true);
         b.set_linvel(Vector::ZERO, true);
         b.set_angvel(0.0, true);
     }
@@ -787,8 +781,10 @@ fn settle_free(floor: &Floor, bx: &mut BoxBody, b: &mut RigidBody, s: &Saved, dt
     };
     let shift = p.v * dt - dv * (0.5 * slid);
     let turn = p.w * dt - dw * 0.5 * slid;
-    let pose =
-        Pose::from_parts(s.pose.translation + vecf(shift), Rotation::new(turn as f32) * s.pose.rotation);
+    let pose = rapier2d::math::Pose::from_parts(
+        s.pose.translation + vecf(shift),
+        Rotation::new(turn as f32) * s.pose.rotation,
+    );
     b.set_position(pose, true);
     b.set_linvel(vecf(p.v), true);
     b.set_angvel(p.w as f32, true);
@@ -813,7 +809,7 @@ fn settle_split(floor: &Floor, bx: &mut BoxBody, b: &mut RigidBody, s: &Saved, d
         bx.grip = Grip::Held;
         return (0.0, p.iterations);
     }
-    let pose = Pose::from_parts(
+    let pose = rapier2d::math::Pose::from_parts(
         b.translation() + vecf((p.v - v) * dt),
         Rotation::new(((p.w - w) * dt) as f32) * *b.rotation(),
     );
@@ -878,7 +874,10 @@ fn undo_overshoot(bx: &BoxBody, b: &mut RigidBody, s: &Saved, dt: f64) {
     }
     let undo = (-along).min(bound);
     let (dx, dth) = bx.unscaled([dir[0] * undo, dir[1] * undo, dir[2] * undo]);
-    let pose = Pose::from_parts(b.translation() + vecf(dx), Rotation::new(dth as f32) * *b.rotation());
+    let pose = rapier2d::math::Pose::from_parts(
+        b.translation() + vecf(dx),
+        Rotation::new(dth as f32) * *b.rotation(),
+    );
     b.set_position(pose, true);
 }
 
@@ -915,7 +914,7 @@ fn footprint_of(b: &RigidBody, bx: &BoxBody) -> Footprint {
 }
 
 /// The footprint of a box at a saved pose.
-fn footprint_at(pose: &Pose, bx: &BoxBody) -> Footprint {
+fn footprint_at(pose: &rapier2d::math::Pose, bx: &BoxBody) -> Footprint {
     Footprint {
         centre: vec2(pose.translation),
         angle: pose.rotation.angle() as f64,
@@ -940,7 +939,7 @@ pub struct BareWorld {
 
 impl BareWorld {
     /// Builds the bare world of `scene` with the given starts.
-    pub fn new(scene: &Scene, robot_start: &Place, box_starts: &[Place]) -> BareWorld {
+    pub fn new(scene: &Scene, robot_start: &Pose, box_starts: &[Pose]) -> BareWorld {
         let w = World::new(scene, robot_start, box_starts);
         BareWorld { world: w.world, robot: w.robot }
     }

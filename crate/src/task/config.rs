@@ -6,10 +6,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::math::{check_range, DVec2, Range};
-use crate::sim::friction::Floor;
-use crate::sim::geometry::{Pose, Rect};
-use crate::sim::robot::RobotSpec;
-use crate::sim::world::{BoxShape, Obstacle, Scene, MAX_BOXES};
+use crate::sim::Floor;
+use crate::sim::RobotSpec;
+use crate::sim::{BoxShape, Obstacle, Scene, MAX_BOXES};
+use crate::sim::{Pose, Rect};
 use crate::task::budget::BudgetRule;
 use crate::task::cost::FixedBounds;
 
@@ -86,7 +86,7 @@ pub enum Layout {
     /// A seeded random heading in [-pi, pi) and a random swap at every reset.
     RandomTurn,
     /// A scene drawn from a distribution at every reset: floor, masses, starts and goal
-    /// ([`crate::task::scenes`]).
+    /// (`task::scenes`).
     Drawn {
         /// The distribution.
         scenes: SceneDistribution,
@@ -220,7 +220,7 @@ pub struct TaskConfig {
     #[serde(default)]
     pub observation: ObservationFrame,
     /// The energy budget of each episode (default: none): a step that takes the episode's pushing
-    /// energy above it ends the episode, unsuccessful ([`crate::task::budget`]).
+    /// energy above it ends the episode, unsuccessful (`task::budget`).
     #[serde(default, skip_serializing_if = "BudgetRule::is_none")]
     pub budget: BudgetRule,
     /// Weight w0 of the energy shaping of an episode with a budget B (default: 0): each step is
@@ -250,7 +250,7 @@ pub enum ObservationFrame {
     Robot,
     /// The scene as the robot senses it or is told it, for policies of drawn scenes: the robot's
     /// frame, the goal, the floor's bands, each box's mass and the energy budget left
-    /// ([`crate::env::pushing`] lists every component).
+    /// ([`crate::env`] lists every component).
     Scene,
 }
 

@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::sim::friction::GRAVITY;
-use crate::sim::geometry::lever_integral;
+use crate::sim::lever_integral;
+use crate::sim::GRAVITY;
 
 /// How far an X x Y footprint travels on average over a step (m): `|dx| + |dtheta| I(X, Y)/(X Y)`,
 /// the distance that the paper's pushing energy charges at `mu m g` per metre.

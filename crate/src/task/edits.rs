@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::sim::robot::DriveModel;
+use crate::sim::DriveModel;
 use crate::task::config::{ObservationFrame, TaskConfig};
 
 /// Changes to a task; a field left `None` keeps the task's own value.

@@ -4,7 +4,7 @@
 
 use crate::error::Error;
 use crate::math::DVec2;
-use crate::sim::geometry::{overlaps, Pose, Shape2};
+use crate::sim::{overlaps, Pose, Shape2};
 use crate::task::config::{BoxSpec, Layout, TaskConfig};
 
 impl TaskConfig {

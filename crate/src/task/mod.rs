@@ -1,23 +1,29 @@
-//! The tasks: what a task is made of ([`config`]: room, floor, boxes, goal, reward rule, with
-//! validation), what a user changes ([`edits`]: mu, masses, drive), where things start ([`layout`]: configurations and start checks), what the robot
-//! pays ([`cost`]: the paper's pushing energy and the normalisers of c(t) and c(tau)), and what is
-//! still to do ([`to_go`]: the distance and the least energy to the goal).
+//! The tasks: what a task is made of (`config`: room, floor, boxes, goal, reward rule, with
+//! validation), what a user changes (`edits`: mu, masses, drive), where things start (`layout`: configurations and start checks), what the robot
+//! pays (`cost`: the paper's pushing energy and the normalisers of c(t) and c(tau)), and what is
+//! still to do (`to_go`: the distance and the least energy to the goal).
 
-pub mod budget;
-pub mod config;
-pub mod cost;
-pub mod edits;
-pub mod layout;
-pub mod scenes;
-pub mod to_go;
+mod budget;
+mod config;
+mod cost;
+mod edits;
+mod layout;
+mod scenes;
+mod to_go;
 
-pub use self::budget::BudgetRule;
+pub use self::budget::{BudgetRule, MAX_FACTOR};
 pub use self::config::{
     BoxSpec, Goal, GoalDraw, Layout, ObservationFrame, RewardRule, SceneDistribution, TaskConfig,
-    MASS_LIMITS, MAX_CONFIG_BYTES, MU_LIMITS, ROOM, START_NOISE, TASK_VERSION,
+    MASS_LIMITS, MAX_CONFIG_BYTES, MAX_OBSTACLES, MU_LIMITS, OLDEST_SAME_PHYSICS, ROOM, START_NOISE,
+    TASK_VERSION,
 };
-pub use self::cost::{CostVariant, EnergyKind, FixedBounds, Normaliser, StepEnergy};
+pub use self::cost::{
+    footprint_travel, pushing_energy, CostVariant, EnergyKind, FixedBounds, Normaliser, RunningBounds,
+    StepEnergy,
+};
 pub use self::edits::Edits;
 pub use self::scenes::{named_scene, scene_names, PUSHABLE_SHARE};
-pub use crate::sim::geometry::{Pose, Rect};
-pub use crate::sim::world::{Obstacle, MAX_BOXES};
+pub use self::to_go::{
+    box_energy_to_go, distance_to_go, distance_to_work, energy_to_go, least_mu_length,
+    slippery_band_reaches_goal, straight_energy,
+};

@@ -23,8 +23,8 @@ use rand_xoshiro::rand_core::SeedableRng;
 
 use crate::error::Error;
 use crate::math::{check_range, uniform, DVec2, Range, SeededRng};
-use crate::sim::friction::{Floor, GRAVITY};
-use crate::sim::geometry::{overlaps, Footprint, Pose, Rect, Shape2};
+use crate::sim::{overlaps, Footprint, Pose, Rect, Shape2};
+use crate::sim::{Floor, GRAVITY};
 use crate::task::config::{Goal, GoalDraw, Layout, SceneDistribution, TaskConfig};
 use crate::task::to_go::least_mu_length;
 

@@ -13,8 +13,8 @@
 //! at most once each way or detour to a lane; the tests compare it with Dijkstra on a fine grid.
 
 use crate::math::DVec2;
-use crate::sim::friction::{Floor, GRAVITY};
-use crate::sim::geometry::{Footprint, Rect};
+use crate::sim::{Floor, GRAVITY};
+use crate::sim::{Footprint, Rect};
 use crate::task::config::{Goal, TaskConfig};
 
 /// The distance (m) still to go: box 0 to the goal region, or the farthest box to the circle's

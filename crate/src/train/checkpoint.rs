@@ -6,9 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::env::Env;
 use crate::error::Error;
-use crate::io::policy_file::MAX_POLICY_BYTES;
+use crate::io::MAX_POLICY_BYTES;
 use crate::rl::ppo::{Trainer, TrainerState};
-use crate::task::cost::Normaliser;
+use crate::task::Normaliser;
 use crate::train::recipe::Recipe;
 
 /// Largest checkpoint accepted (bytes): four policies' worth (networks and optimiser moments).

@@ -1,8 +1,8 @@
 //! Training runs: the one recipe that the CLI, `reproduce`, the browser and Python share
-//! ([`recipe`]), and checkpoints that resume a run bit for bit ([`checkpoint`]).
+//! (`recipe`), and checkpoints that resume a run bit for bit (`checkpoint`).
 
-pub mod checkpoint;
-pub mod recipe;
+mod checkpoint;
+mod recipe;
 
-pub use self::checkpoint::Checkpoint;
-pub use self::recipe::{training_shaping, PpoOverrides, Progress, Recipe, Trained};
+pub use self::checkpoint::{Checkpoint, MAX_CHECKPOINT_BYTES};
+pub use self::recipe::{training_shaping, PpoOverrides, Progress, Recipe, Trained, MASS_ENT_COEF};

@@ -7,14 +7,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::env::Env;
 use crate::error::Error;
-use crate::io::policy_file::PolicyFile;
+use crate::io::PolicyFile;
 use crate::math::check_range;
 use crate::rl::ppo::{BudgetConfig, PpoConfig, Trainer, UpdateStats};
-use crate::sim::robot::DriveModel;
-use crate::task::budget::BudgetRule;
-use crate::task::config::SceneDistribution;
-use crate::task::config::{Layout, ObservationFrame, TaskConfig, START_NOISE};
-use crate::task::cost::{CostVariant, EnergyKind};
+use crate::sim::DriveModel;
+use crate::task::BudgetRule;
+use crate::task::SceneDistribution;
+use crate::task::{CostVariant, EnergyKind};
+use crate::task::{Layout, ObservationFrame, TaskConfig, START_NOISE};
 
 /// The mass task's default entropy coefficient. Its reward is sparse (0 until success): a 0.01
 /// bonus kept the policy near uniform (entropy 1.19 of 1.39 after 300k steps, greedy success

@@ -5,12 +5,12 @@ use wasm_bindgen::prelude::*;
 
 use crate::env::{Env, EpisodeSummary, Info};
 use crate::error::Error;
-use crate::sim::geometry::Pose;
-use crate::sim::robot::DriveModel;
-use crate::task::budget::BudgetRule;
-use crate::task::config::{Goal, Layout, ObservationFrame, SceneDistribution, TaskConfig};
-use crate::task::cost::{CostVariant, Normaliser};
-use crate::task::edits::Edits;
+use crate::sim::DriveModel;
+use crate::sim::Pose;
+use crate::task::BudgetRule;
+use crate::task::Edits;
+use crate::task::{CostVariant, Normaliser};
+use crate::task::{Goal, Layout, ObservationFrame, SceneDistribution, TaskConfig};
 use crate::web::convert::{
     bad, from_js, integer, js, optional_integer, options, string, to_js, MAX_SAFE_INTEGER,
 };
@@ -65,11 +65,10 @@ impl EnvOptions {
                     ));
                 }
             }
-            Some("random") => {
-                if !matches!(cfg.layout, Layout::Drawn { .. }) {
-                    cfg.layout = Layout::Drawn { scenes: SceneDistribution::for_task(&cfg) };
-                }
+            Some("random") if !matches!(cfg.layout, Layout::Drawn { .. }) => {
+                cfg.layout = Layout::Drawn { scenes: SceneDistribution::for_task(&cfg) };
             }
+            Some("random") => {}
             Some(other) => {
                 return Err(Error::UnknownName { what: "scenes (task or random)", name: other.to_string() })
             }

@@ -5,35 +5,39 @@
 //! problem and the module keeps working; long calls have documented limits. The TypeScript
 //! declarations of every options and result object are below (`TYPES`).
 
-pub mod convert;
-pub mod env;
-pub mod policy;
-pub mod render;
-pub mod trainer;
+mod convert;
+mod env;
+mod policy;
+mod render;
+mod trainer;
+
+pub use self::env::JsEnv;
+pub use self::policy::JsPolicy;
+pub use self::render::JsRenderer;
+pub use self::trainer::JsTrainer;
 
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use crate::env::pushing::observation_size;
+use crate::env::observation_size;
 use crate::env::Env;
 use crate::eval::{evaluate, EnergyBudget, EvalOptions, EvalScenes};
-use crate::io::policy_file::MAX_POLICY_BYTES;
+use crate::io::MAX_POLICY_BYTES;
 use crate::math::Range;
 use crate::math::SeededRng;
-use crate::sim::robot::{Action, DriveModel};
-use crate::task::budget::BudgetRule;
-use crate::task::config::{
+use crate::sim::MAX_BOXES;
+use crate::sim::{Action, DriveModel};
+use crate::task::BudgetRule;
+use crate::task::START_NOISE;
+use crate::task::{named_scene, scene_names};
+use crate::task::{CostVariant, EnergyKind};
+use crate::task::{
     Layout, ObservationFrame, SceneDistribution, TaskConfig, MASS_LIMITS, MAX_CONFIG_BYTES, MU_LIMITS,
 };
-use crate::task::cost::{CostVariant, EnergyKind};
-use crate::task::scenes::{named_scene, scene_names};
-use crate::task::MAX_BOXES;
-use crate::task::START_NOISE;
-use crate::train::checkpoint::MAX_CHECKPOINT_BYTES;
 use crate::train::training_shaping;
+use crate::train::MAX_CHECKPOINT_BYTES;
 use crate::web::convert::{bad, from_js, integer, js, options, string, to_js, MAX_SAFE_INTEGER};
 use crate::web::env::EnvOptions;
-use crate::web::policy::JsPolicy;
 
 /// Most episodes one `evaluatePolicy` call may run.
 pub const MAX_EVAL_EPISODES: usize = 1000;

@@ -2,8 +2,8 @@
 
 use wasm_bindgen::prelude::*;
 
-use crate::io::policy_file::{PolicyFile, MAX_POLICY_BYTES};
-use crate::rl::policy::PolicyScratch;
+use crate::io::{PolicyFile, MAX_POLICY_BYTES};
+use crate::rl::PolicyScratch;
 use crate::web::convert::{js, observation, text, to_js};
 
 /// A trained policy, from the policy JSON the CLI, the lab and Python write.

@@ -13,8 +13,8 @@ use wasm_bindgen::JsCast;
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, OffscreenCanvas};
 
 use crate::palette::{self, css, Band};
-use crate::sim::geometry::Rect;
-use crate::task::config::{Goal, TaskConfig};
+use crate::sim::Rect;
+use crate::task::{Goal, TaskConfig};
 use crate::web::convert::{bad, finite, get_index, is_array, length_of, options, to_js};
 use crate::web::env::JsEnv;
 

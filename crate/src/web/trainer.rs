@@ -6,7 +6,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::env::Env;
 use crate::rl::ppo::{Trainer, UpdateStats};
-use crate::train::checkpoint::MAX_CHECKPOINT_BYTES;
+use crate::train::MAX_CHECKPOINT_BYTES;
 use crate::train::{Checkpoint, Progress, Recipe};
 use crate::web::convert::{bad, from_json_value, integer, is_array, js, json_of, text, to_js};
 use crate::web::policy::JsPolicy;
@@ -107,7 +107,7 @@ impl JsTrainer {
         let mut recipe: Recipe = from_json_value(v, "trainer options")?;
         check_page_limits(&recipe)?;
         if recipe.budget.is_some() && !options_name_cost(&options) {
-            recipe.cost = crate::task::cost::CostVariant::None;
+            recipe.cost = crate::task::CostVariant::None;
         }
         recipe.threads = 1;
         let trainer = recipe.trainer().map_err(js)?;

@@ -6,10 +6,12 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
+use pushwork::env::Env;
 use pushwork::math::SeededRng;
 use pushwork::rl::ppo::{PpoConfig, Trainer};
-use pushwork::sim::world::BareWorld;
-use pushwork::{Action, CostVariant, Env, TaskConfig};
+use pushwork::sim::{Action, BareWorld};
+use pushwork::task::{CostVariant, TaskConfig};
+
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use serde_json::json;
 

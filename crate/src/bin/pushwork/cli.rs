@@ -7,15 +7,17 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use pushwork::eval::{evaluate_file, EnergyBudget, EvalOptions, EvalScenes};
-use pushwork::io::fs::write_atomically;
+use pushwork::io::write_atomically;
 use pushwork::io::PolicyFile;
 use pushwork::rl::ppo::BudgetConfig;
 use pushwork::rl::ppo::UpdateStats;
 use pushwork::sim::DriveModel;
+use pushwork::task::CostVariant;
 use pushwork::task::Edits;
 use pushwork::task::{BudgetRule, EnergyKind, ObservationFrame, START_NOISE};
 use pushwork::train::{PpoOverrides, Recipe};
-use pushwork::{CostVariant, Error};
+use pushwork::Error;
+
 use serde_json::json;
 
 #[derive(Parser)]

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::math::check_range;
-use crate::task::cost::EnergyKind;
+use crate::task::EnergyKind;
 
 /// An energy budget and the PID controller of its multiplier (defaults: measured on the friction
 /// task, docs/training.md).
