@@ -30,10 +30,15 @@ function inNode(id, seed, configuration) {
 }
 
 /** A shipped policy of a task that exists right now (the policies may be being regenerated). */
+/** A shipped policy of the task that plays the task's own starts (not drawn scenes), so that a
+ * configuration picks its start. */
 function shipped(task) {
   const index = JSON.parse(readFileSync(path.join(ROOT, 'web', 'policies', 'index.json'), 'utf8'));
   const ids = (index.tasks[task]?.policies ?? []).map((p) => p.id);
-  return ids.find((id) => existsSync(path.join(ROOT, 'web', 'policies', `${id}.json`)));
+  return ids.find((id) => {
+    const file = path.join(ROOT, 'web', 'policies', `${id}.json`);
+    return existsSync(file) && JSON.parse(readFileSync(file, 'utf8')).task_config.layout.kind !== 'drawn';
+  });
 }
 
 before(async () => {

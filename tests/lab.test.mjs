@@ -8,8 +8,8 @@ import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import {
-  Catalogue, KEYBOARD, Lab, TASK_LABELS, checkEdits, configurationCount, defaultScene, editOptions, engineFacts,
-  sceneConfig, taskOrder,
+  BUDGET_FACTORS, Catalogue, KEYBOARD, Lab, TASK_LABELS, checkEdits, configurationCount, defaultScene, editOptions,
+  engineFacts, fixedScene, sceneConfig, taskOrder,
 } from '../web/lab.js';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
@@ -30,9 +30,13 @@ function engineTakes(task, edits) {
   }
 }
 
+/** The lab's tasks each shipped policy is listed in (web/policies/index.json). */
+const INDEX = JSON.parse(readFileSync(path.join(ROOT, 'web', 'policies', 'index.json'), 'utf8'));
+const listedIn = (id) => Object.keys(INDEX.tasks).filter((t) => INDEX.tasks[t].policies.some((q) => q.id === id));
+
 function newLab(ids = ['friction-budget-90', 'friction-none']) {
   const catalogue = new Catalogue(wasm, facts);
-  for (const id of new Set(ids)) catalogue.add({ id, text: policy(id), label: id, origin: 'shipped' });
+  for (const id of new Set(ids)) catalogue.add({ id, text: policy(id), label: id, origin: 'shipped', tasks: listedIn(id) });
   const lab = new Lab(wasm, catalogue);
   lab.panes.forEach((p, i) => {
     p.policyId = ids[i];
@@ -239,4 +243,83 @@ test('a failed rebuild leaves the lab as it was', () => {
   assert.throws(() => lab.rebuild(), /mu/);
   assert.equal(lab.panes[0].env, env);
   assert.equal(lab.t, 3);
+});
+
+test('a physics-aware policy is listed in every task of its distribution and plays the default scene of each', () => {
+  const lab = newLab(['mass-aware', 'mass-aware']);
+  const entry = lab.catalogue.get('mass-aware');
+  assert.ok(entry.aware);
+  assert.deepEqual([...entry.tasks].sort(), ['mass', 'mass-near']);
+  assert.deepEqual(lab.catalogue.forTask('mass-near').map((e) => e.id), ['mass-aware']);
+  for (const task of entry.tasks) {
+    lab.scene = defaultScene(task);
+    const n = configurationCount(lab.config());
+    for (let k = 0; k < n; k++) {
+      lab.scene.configuration = k;
+      lab.rebuild(); // throws if the scene were outside the distribution
+      assert.equal(lab.outsideProblem(lab.panes.map((p) => p.env), lab.config()), null);
+    }
+  }
+  const f = newLab(['friction-aware', 'friction-none']);
+  f.rebuild();
+  assert.deepEqual(f.catalogue.get('friction-aware').tasks, ['friction']);
+});
+
+test("a pane's budget is its episode's: none, or the factor times the scene's least energy", () => {
+  const lab = newLab(['friction-aware', 'friction-aware']);
+  lab.panes[0].budget = '1.3x';
+  lab.panes[1].budget = 'none';
+  lab.rebuild();
+  const [a, b] = lab.panes.map((p) => p.env);
+  const least = a.leastEnergy();
+  assert.ok(least > 10 && least < 500, `least energy ${least}`);
+  assert.ok(Math.abs(a.budget() - 1.3 * least) < 1e-9 * least);
+  assert.equal(b.budget(), undefined);
+  assert.equal(b.leastEnergy(), least);
+  // The budget is in the observation: the same start, different observations.
+  assert.notDeepEqual(Array.from(a.observation()), Array.from(b.observation()));
+  for (const factor of BUDGET_FACTORS) {
+    lab.panes[1].budget = `${factor}x`;
+    lab.rebuild();
+    assert.ok(Math.abs(lab.panes[1].env.budget() - factor * lab.panes[1].env.leastEnergy()) < 1e-6);
+  }
+  lab.panes[1].budget = '0x';
+  assert.throws(() => lab.rebuild(), /budget/);
+});
+
+test('a scene outside the physics-aware policy\'s distribution is refused, saying what is outside, and changes nothing', () => {
+  const lab = newLab(['friction-aware', 'friction-none']);
+  lab.rebuild();
+  const f0 = frame(lab);
+  const { room, boxes } = lab.config();
+  // The box 0.1 m from the left wall: inside the room, but closer to a wall than any drawn scene
+  // (whose boxes leave room for the robot behind them).
+  const near = room.xMin + 0.5 * Math.hypot(boxes[0].sizeX, boxes[0].sizeY) + 0.1;
+  const why = lab.drag('box', 0, near, f0[4]);
+  assert.match(why, /outside those the physics-aware policy was trained on/);
+  assert.match(why, /wall|clear|box/);
+  assert.equal(lab.scene.placement, null);
+  assert.deepEqual(frame(lab), f0);
+  // mu 3 is a valid edit, but beyond the mu the policy has seen.
+  lab.scene.edits = { muAbove: 3 };
+  assert.throws(() => lab.rebuild(), /mu_above/);
+  lab.scene.edits = {};
+  // The same drag with two policies that do not claim the distribution is played.
+  const plain = newLab(['friction-budget-90', 'friction-none']);
+  plain.rebuild();
+  assert.equal(plain.drag('box', 0, near, f0[4]), null);
+});
+
+test('fixedScene is the start the env plays: rebuilt from it, the env starts where it did', () => {
+  for (const task of ['friction', 'mass', 'mass-near']) {
+    const env = new wasm.Env(task, { startNoise: 0.05 });
+    env.reset(7, configurationCount(env.config()) > 1 ? 3 : undefined);
+    const scene = fixedScene(env, env.config());
+    const again = new wasm.Env(task, { config: scene });
+    again.reset(0);
+    const [u, v] = [Array.from(env.frame()), Array.from(again.frame())];
+    u.forEach((x, k) => assert.ok(Math.abs(x - v[k]) < 1e-5, `${task}: frame[${k}] ${x} against ${v[k]}`));
+    env.free();
+    again.free();
+  }
 });

@@ -1,15 +1,21 @@
-// Benchmark (not a test): trains a friction budget policy in the lab's own worker, in headless
-// Chromium, as a user would (Train in this tab: reward "energy budget", the slider, 600k steps),
-// then evaluates it in the lab with greedy episodes. Prints the training time and what it reached.
-// Usage: (cd tests && node train-bench.mjs [budget J] [steps])   default 130 J, 600000 steps.
+// Benchmark (not a test): trains in the lab's own worker, in headless Chromium, as a user would
+// ("Train in this tab"), then evaluates both panes in the lab with greedy episodes. Prints the
+// training time and what it reached.
+//   node train-bench.mjs fine-tune [steps] [hash]   the default: fine-tune the left pane's
+//       physics-aware policy to the scene of `hash` (default: the friction scene with its bands
+//       swapped), at the pane's budget; default 200000 steps
+//   node train-bench.mjs [budget J] [steps]           a fresh policy under an energy budget
+//       (PPO-Lagrangian), default 130 J, 600000 steps
 import { spawn } from 'node:child_process';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
-const budget = Number(process.argv[2] ?? 130);
-const steps = String(process.argv[3] ?? 600000);
+const fineTune = (process.argv[2] ?? 'fine-tune') === 'fine-tune';
+const budget = fineTune ? null : Number(process.argv[2]);
+const steps = String(process.argv[3] ?? (fineTune ? 200000 : 600000));
+const hash = process.argv[4] ?? 'task=friction&muBelow=0.8&muAbove=0.2';
 const PORT = 8900 + Math.floor(Math.random() * 90);
 const server = spawn('python3', ['-m', 'http.server', String(PORT), '--bind', '127.0.0.1', '--directory', ROOT], { stdio: 'ignore' });
 for (let i = 0; i < 100; i++) {
@@ -18,10 +24,15 @@ for (let i = 0; i < 100; i++) {
 const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: ['--headless', '--no-sandbox', '--disable-gpu'] });
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  await page.goto(`http://127.0.0.1:${PORT}/web/#task=friction`);
+  await page.goto(`http://127.0.0.1:${PORT}/web/#${fineTune ? hash : 'task=friction'}`);
   await page.waitForFunction(() => window.pushworkLab && window.pushworkLab.ready, null, { timeout: 30000 });
-  await page.selectOption('#train-cost', 'budget');
-  await page.$eval('#train-budget', (el, v) => { el.value = String(v); el.dispatchEvent(new Event('input')); }, budget);
+  if (fineTune) {
+    await page.selectOption('#train-cost', 'fine-tune');
+  } else {
+    await page.selectOption('#train-cost', 'budget');
+    await page.$eval('#train-budget', (el, v) => { el.value = String(v); el.dispatchEvent(new Event('input')); }, budget);
+  }
+  const before = fineTune ? await evaluate(page) : null;
   if (!(await page.$(`#train-steps option[value="${steps}"]`))) {
     await page.$eval('#train-steps', (el, v) => el.add(new Option(`${v} steps`, v)), steps);
   }
@@ -31,13 +42,22 @@ try {
   await page.waitForFunction(() => /^Done in/.test(document.getElementById('train-status').textContent), null, { timeout: 30 * 60 * 1000 });
   const seconds = (Date.now() - t0) / 1000;
   const status = await page.textContent('#train-status');
-  await page.fill('#eval-episodes', '30');
-  await page.click('#evaluate');
-  await page.waitForFunction(() => /greedy episodes each/.test(document.getElementById('eval-status').textContent), null, { timeout: 120000 });
-  console.log(`in-tab training: budget ${budget} J, ${steps} steps, ${seconds.toFixed(0)} s wall (${(Number(steps) / seconds).toFixed(0)} steps/s)`);
+  const after = await evaluate(page);
+  const what = fineTune ? `fine-tuning the physics-aware policy to #${hash}` : `budget ${budget} J`;
+  console.log(`in-tab training: ${what}, ${steps} steps, ${seconds.toFixed(0)} s wall (${(Number(steps) / seconds).toFixed(0)} steps/s)`);
   console.log(status);
-  console.log(await page.textContent('#eval-status'));
+  if (before) console.log(`before: ${before}`);
+  console.log(`after: ${after}`);
 } finally {
   await browser.close();
   server.kill();
+}
+
+/** Both panes' policies, 30 greedy episodes in the lab's evaluation worker: its report line. */
+async function evaluate(page) {
+  await page.fill('#eval-episodes', '30');
+  await page.$eval('#eval-status', (el) => { el.textContent = ''; });
+  await page.click('#evaluate');
+  await page.waitForFunction(() => /greedy episodes each/.test(document.getElementById('eval-status').textContent), null, { timeout: 300000 });
+  return page.textContent('#eval-status');
 }

@@ -34,7 +34,7 @@ test('a scene round-trips through the hash', () => {
 
 test('a default scene writes a short hash, and reading an empty hash gives nothing', () => {
   assert.equal(toHash(defaultScene('friction'), [null, null]), 'task=friction');
-  assert.deepEqual(fromHash('', facts), { scene: { edits: {} }, policies: [null, null], problems: [] });
+  assert.deepEqual(fromHash('', facts), { scene: { edits: {} }, policies: [null, null], budgets: [null, null], problems: [] });
 });
 
 test('each bad parameter is named, and the good ones are kept', () => {
@@ -76,4 +76,16 @@ test('random strings never throw, and each problem names a parameter', () => {
     for (const p of r.problems) assert.match(p, /^[a-zA-Z]+(\[\d+\])?( and boxes)?:/, `${s}: ${p}`);
     assert.ok(Array.isArray(r.policies) && r.policies.length === 2);
   }
+});
+
+test("the panes' budgets round-trip, and a budget the knob does not offer is named", () => {
+  const scene = defaultScene('friction');
+  const r = fromHash(`#${toHash(scene, ['friction-aware', 'friction-aware'], ['1.3x', 'none'])}`, facts);
+  assert.deepEqual(r.problems, []);
+  assert.deepEqual(r.budgets, ['1.3x', 'none']);
+  assert.deepEqual(fromHash(`#${toHash(scene, ['a', 'b'])}`, facts).budgets, [null, null]);
+  const bad = fromHash('#task=friction&budgetA=0.5x&budgetB=90J', facts);
+  assert.deepEqual(bad.budgets, [null, null]);
+  assert.equal(bad.problems.length, 2);
+  assert.match(bad.problems[0], /budgetA.*0\.5x/);
 });

@@ -48,6 +48,7 @@ async function main() {
   const views = SIDES.map((side, i) => new PaneView(stage, side, i, Renderer));
   lab.panes.forEach((p, i) => {
     p.policyId = index.tasks.friction.default[i];
+    p.budget = (index.tasks.friction.budgets || [])[i] || 'none';
   });
   const playback = new Playback(stage, {
     play: $('play'), back: $('back'), step: $('step'), reset: $('reset'),
@@ -58,6 +59,22 @@ async function main() {
       const b = ev.target.closest('button');
       if (b) playback.drive(Number(b.dataset.action));
     }));
+  }
+  // A pane's budget knob replays its episode at the new budget from the start, playing on if it
+  // was playing: the same policy, another point of its time-energy frontier.
+  for (const v of views) {
+    v.onBudget = (rule) => {
+      const was = playback.playing;
+      const before = v.pane.budget;
+      v.pane.budget = rule;
+      try {
+        stage.rebuild();
+      } catch (e) {
+        v.pane.budget = before;
+        throw e;
+      }
+      if (was) playback.toggle();
+    };
   }
   const dragging = new Dragging(stage, playback, views);
   setupKeys(stage, playback, { step: $('step'), back: $('back'), reset: $('reset') });

@@ -106,14 +106,41 @@ export function sceneConfig(wasm, scene, baseConfigs, startNoise = 0) {
   return cfg;
 }
 
+/** The scene an env starts, as a config with fixed starts: the poses of its first frame (after
+ * the start noise and the configuration's turn), its physics and its goal (a circle without a
+ * centre is centred on the configured robot start, as the engine does). */
+export function fixedScene(env, cfg) {
+  const scene = structuredClone(env.config());
+  const f = Array.from(env.frame());
+  if (scene.goal.kind === 'leave-circle' && !scene.goal.centre) scene.goal.centre = [cfg.robotStart.x, cfg.robotStart.y];
+  scene.robotStart = { x: f[0], y: f[1], angle: f[2] };
+  scene.boxes.forEach((b, k) => {
+    b.start = { x: f[3 + 3 * k], y: f[4 + 3 * k], angle: f[5 + 3 * k] };
+  });
+  scene.layout = { kind: 'fixed' };
+  scene.startNoise = 0;
+  return scene;
+}
+
 export function configurationCount(cfg) {
   if (cfg.layout.kind !== 'turned') return 1;
   return (cfg.layout.swap === false ? 1 : 2) * cfg.layout.headings.length;
 }
 
-/** One policy of the catalogue. */
+/** The budgets a physics-aware policy's knob offers: none, or a factor of the scene's least
+ * pushing energy (the range it was trained on, 1.1x to 3x). */
+export const BUDGET_FACTORS = [1.1, 1.2, 1.3, 1.5, 1.75, 2, 2.5, 3];
+
+/** A budget rule of the knob ('none' or e.g. '1.3x') as a short phrase. */
+export function budgetPhrase(rule) {
+  return rule === 'none' ? 'no budget' : `budget ${rule.replace('x', '\u00d7')} least energy`;
+}
+
+/** One policy of the catalogue. A physics-aware policy (`aware`: its observation is the scene's,
+ * the floor, the masses and the goal, and its energy budget) plays any scene of its task's
+ * distribution, at the budget a pane gives it; `tasks` are the lab's tasks it is listed in. */
 export class Entry {
-  constructor(wasm, { id, text, label, origin, description = '' }) {
+  constructor(wasm, { id, text, label, origin, description = '', tasks = null }) {
     this.policy = new wasm.Policy(text);
     this.id = id;
     this.text = text;
@@ -123,6 +150,8 @@ export class Entry {
     this.budget = this.policy.budget();
     const cfg = this.policy.taskConfig();
     this.frame = (cfg && cfg.observation) || 'world';
+    this.aware = this.frame === 'scene';
+    this.tasks = tasks || [this.task];
     this.label = label;
     this.description = description;
   }
@@ -144,7 +173,7 @@ export class Catalogue {
   add(opts) {
     const e = new Entry(this.wasm, opts);
     const tasks = this.facts.tasks;
-    if (!tasks.includes(e.task)) {
+    if (!e.tasks.every((t) => tasks.includes(t))) {
       e.free();
       throw new Error(`the policy was trained for the task "${e.task}", which this lab does not offer (${tasks.join(', ')})`);
     }
@@ -161,7 +190,7 @@ export class Catalogue {
   }
 
   forTask(task) {
-    return [...this.entries.values()].filter((e) => e.task === task);
+    return [...this.entries.values()].filter((e) => e.tasks.includes(task));
   }
 
   get(id) {
@@ -169,11 +198,13 @@ export class Catalogue {
   }
 }
 
-/** One pane: a policy (or the keyboard) driving its own env over the shared scene. */
+/** One pane: a policy (or the keyboard) driving its own env over the shared scene; `budget` is
+ * the energy budget a physics-aware policy plays to ('none' or a factor such as '1.3x'). */
 export class Pane {
-  constructor(id, policyId) {
+  constructor(id, policyId, budget = 'none') {
     this.id = id;
     this.policyId = policyId;
+    this.budget = budget;
     this.env = null;
     this.actions = [];
     this.results = [];
@@ -208,7 +239,16 @@ export class Lab {
     const edits = editOptions(this.scene.edits);
     const entry = this.entryOf(pane);
     if (!entry) return new this.wasm.Env(this.scene.task, { ...edits, config: cfg, cost: 'none' });
-    return this.wasm.Env.fromPolicy(entry.policy, { ...edits, config: cfg, observation: entry.frame });
+    return this.wasm.Env.fromPolicy(entry.policy, this.envOptions(pane, cfg));
+  }
+
+  /** The `Env` options of a pane's policy over the scene: the edits, the scene's config, the
+   * policy's observation frame and, for a physics-aware policy, the pane's budget. */
+  envOptions(pane, cfg = this.config()) {
+    const entry = this.entryOf(pane);
+    const o = { ...editOptions(this.scene.edits), config: cfg, observation: entry.frame };
+    if (entry.aware) o.budget = pane.budget;
+    return o;
   }
 
   resetEnv(env, cfg) {
@@ -230,7 +270,7 @@ export class Lab {
         envs.push(env);
         this.resetEnv(env, cfg);
       }
-      const problem = this.startProblem(cfg);
+      const problem = this.startProblem(cfg) || this.outsideProblem(envs, cfg);
       if (problem) throw new Error(problem);
     } catch (e) {
       for (const env of envs) env.free();
@@ -269,6 +309,21 @@ export class Lab {
       return `${where}, and the episode would end at once`;
     } finally {
       env.free();
+    }
+  }
+
+  /** Why a physics-aware policy cannot be shown this start, or null: the scene (as its env
+   * starts it) lies outside the scenes the policy was trained on, as the engine judges it. */
+  outsideProblem(envs, cfg) {
+    const i = this.panes.findIndex((p) => this.entryOf(p)?.aware);
+    if (i < 0) return null;
+    const entry = this.entryOf(this.panes[i]);
+    try {
+      this.wasm.checkScene(entry.task, fixedScene(envs[i], cfg));
+      return null;
+    } catch (e) {
+      const why = String((e && e.message) || e);
+      return `this scene is outside those the physics-aware policy was trained on (${why}); undo the change or choose another policy in both panes`;
     }
   }
 

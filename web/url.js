@@ -4,7 +4,10 @@
 // kept. What is valid (tasks, ranges, drives) is the engine's, from `engineFacts` (lab.js).
 // Tested under Node by tests/url.test.mjs.
 
-import { MAX_SEED } from './lab.js';
+import { BUDGET_FACTORS, MAX_SEED } from './lab.js';
+
+/** The budgets a link may give a pane's physics-aware policy: 'none' or a factor of the knob. */
+const BUDGETS = ['none', ...BUDGET_FACTORS.map((f) => `${f}x`)];
 
 const num = (s) => (s === null || s.trim() === '' ? NaN : Number(s));
 
@@ -17,8 +20,9 @@ function numbers(s, n, name, problems) {
   return parts;
 }
 
-/** Writes the scene and the panes' policies as a hash string (without '#'). */
-export function toHash(scene, policies) {
+/** Writes the scene, the panes' policies and their budgets (null: none given) as a hash string
+ * (without '#'). */
+export function toHash(scene, policies, budgets = [null, null]) {
   const p = new URLSearchParams();
   p.set('task', scene.task);
   if (scene.seed) p.set('seed', String(scene.seed));
@@ -39,11 +43,13 @@ export function toHash(scene, policies) {
   }
   if (policies[0]) p.set('a', policies[0]);
   if (policies[1]) p.set('b', policies[1]);
+  if (budgets[0]) p.set('budgetA', budgets[0]);
+  if (budgets[1]) p.set('budgetB', budgets[1]);
   return p.toString();
 }
 
-/** Reads a hash against the engine's `facts`: `{ scene, policies: [a, b], problems }`, the scene
- * holding only what was given and valid. */
+/** Reads a hash against the engine's `facts`: `{ scene, policies: [a, b], budgets: [a, b],
+ * problems }`, the scene holding only what was given and valid (a budget not given is null). */
 export function fromHash(hash, facts) {
   const p = new URLSearchParams(hash.replace(/^#/, ''));
   const problems = [];
@@ -111,5 +117,12 @@ export function fromHash(hash, facts) {
     if (g && g.length === 4) scene.goal = { xMin: g[0], yMin: g[1], xMax: g[2], yMax: g[3] };
     else if (g) scene.goal = { x: g[0], y: g[1] };
   }
-  return { scene, policies: [p.get('a'), p.get('b')], problems };
+  const budgets = ['budgetA', 'budgetB'].map((k) => {
+    const s = p.get(k);
+    if (s === null) return null;
+    if (BUDGETS.includes(s)) return s;
+    problems.push(`${k}: expected ${BUDGETS.join(', ')}, got "${s}"`);
+    return null;
+  });
+  return { scene, policies: [p.get('a'), p.get('b')], budgets, problems };
 }

@@ -19,7 +19,16 @@ function train(m) {
   let trainer;
   try {
     init(m.module);
-    trainer = new Trainer(m.recipe);
+    if (m.from) {
+      const start = new Policy(m.from);
+      try {
+        trainer = Trainer.fineTune(start, m.recipe);
+      } finally {
+        start.free();
+      }
+    } else {
+      trainer = new Trainer(m.recipe);
+    }
   } catch (e) {
     self.postMessage({ type: 'error', job: m.job, message: message(e) });
     return;

@@ -236,3 +236,52 @@ fn budget_training_is_identical_whatever_the_thread_count() {
     assert!(a.file.training.config.budget.is_some(), "the policy file records the budget");
     assert!(a.history.iter().any(|s| s.episode_energy.is_finite()), "episodes ended and were charged");
 }
+
+#[test]
+fn fine_tuning_starts_from_the_policy_and_trains_on_the_given_scene() {
+    use pushwork::train::{PpoOverrides, Recipe};
+    let mut base = Recipe::new("friction", CostVariant::None);
+    base.steps = 2048;
+    base.threads = 1;
+    base.ppo = PpoOverrides {
+        hidden: Some(vec![16, 16]),
+        num_envs: Some(4),
+        num_steps: Some(64),
+        minibatch_size: Some(64),
+        ..Default::default()
+    };
+    let start = base.train("start".into(), |_| {}).unwrap().file;
+    // The friction scene with its box moved and its rough band smoother.
+    let mut scene = TaskConfig::named("friction").unwrap();
+    scene.boxes[0].start.x += 0.3;
+    scene.floor.mu_above = 0.6;
+    let mut tune = base.clone();
+    tune.scene = Some(scene.clone());
+    tune.seed = 9;
+    tune.from = Some("start.json".into());
+    let trainer = tune.trainer_from(&start).unwrap();
+    // Before an update the policy is the file's, normalisation included; a fresh one is not.
+    assert_eq!(trainer.policy(), &start.policy);
+    let mean: Vec<f32> = trainer.state().obs_rms.mean.iter().map(|&m| m as f32).collect();
+    assert_eq!(mean, start.policy.obs_mean);
+    assert_ne!(tune.trainer().unwrap().policy(), &start.policy);
+    for env in trainer.envs() {
+        assert_eq!(env.task().floor.mu_above, 0.6);
+        assert_eq!(env.task().boxes[0].start, scene.boxes[0].start);
+    }
+    // Another architecture, or a scene of another task, is refused by name.
+    let mut wide = tune.clone();
+    wide.ppo.hidden = Some(vec![32, 32]);
+    let e = wide.trainer_from(&start).err().expect("another architecture").to_string();
+    assert!(e.contains("layers"), "{e}");
+    let mut wrong = tune.clone();
+    wrong.scene = Some(TaskConfig::named("mass").unwrap());
+    let e = wrong.validate().unwrap_err().to_string();
+    assert!(e.contains("scene"), "{e}");
+    // The command names both; the training runs from the policy and moves away from it.
+    let c = tune.command("tuned.json");
+    assert!(c.contains(" --scene scene.json") && c.contains(" --from start.json"), "{c}");
+    let tuned = tune.run(trainer, c, |_| {}).unwrap().file;
+    assert_ne!(tuned.policy, start.policy);
+    assert_eq!(tuned.task_config.as_ref().unwrap().floor.mu_above, 0.6);
+}

@@ -8,10 +8,12 @@
 
 use std::collections::BTreeMap;
 
-use pushwork::eval::{evaluate, EvalOptions, EvalReport};
+use pushwork::eval::{evaluate, EvalOptions, EvalReport, EvalScenes};
 use pushwork::io::PolicyFile;
 use pushwork::math::DVec2;
-use pushwork::task::Edits;
+use pushwork::task::{
+    named_scene, scene_names, BudgetRule, Edits, ObservationFrame, SceneDistribution, TaskConfig,
+};
 
 fn root() -> String {
     format!("{}/..", env!("CARGO_MANIFEST_DIR"))
@@ -77,7 +79,7 @@ fn every_shipped_policy_is_made_by_the_script_and_listed_in_the_index() {
         &std::fs::read_to_string(format!("{}/web/policies/index.json", root())).unwrap(),
     )
     .unwrap();
-    let mut listed = vec![];
+    let mut listed: Vec<String> = vec![];
     for (task, spec) in index["tasks"].as_object().unwrap() {
         assert!(spec["note"].as_str().unwrap().len() > 80, "{task}: write a real note");
         for p in spec["policies"].as_array().unwrap() {
@@ -85,8 +87,22 @@ fn every_shipped_policy_is_made_by_the_script_and_listed_in_the_index() {
             assert_eq!(p["file"].as_str().unwrap(), format!("{id}.json"));
             assert!(p["label"].as_str().unwrap().len() > 3);
             let f = load(id);
-            assert_eq!(&f.task, task, "{id}");
-            listed.push(id.to_string());
+            // A physics-aware policy (the scene observation) is also listed in the tasks whose
+            // scenes are in its task's distribution (mass-near's in mass's).
+            let aware = f.task_config.as_ref().is_some_and(|t| t.observation == ObservationFrame::Scene);
+            if aware && &f.task != task {
+                let own = SceneDistribution::for_task(&TaskConfig::named(&f.task).unwrap());
+                for name in scene_names().iter().filter(|n| n.starts_with(&format!("{task}-")) || *n == task)
+                {
+                    own.check(&named_scene(name).unwrap())
+                        .unwrap_or_else(|e| panic!("{id} in {task}: {name}: {e}"));
+                }
+            } else {
+                assert_eq!(&f.task, task, "{id}");
+            }
+            if !listed.iter().any(|l| l == id) {
+                listed.push(id.to_string());
+            }
         }
         for d in spec["default"].as_array().unwrap() {
             assert!(listed.contains(&d.as_str().unwrap().to_string()), "{task}: default {d} is not listed");
@@ -96,7 +112,7 @@ fn every_shipped_policy_is_made_by_the_script_and_listed_in_the_index() {
         assert!(listed.contains(name), "{name} is made but not listed in index.json");
         let f = load(name);
         let mut want = flags(args);
-        want.insert("start-noise".into(), "0.05".into());
+        want.entry("start-noise".into()).or_insert_with(|| "0.05".into());
         want.insert("out".into(), format!("web/policies/{name}.json"));
         let mut got = flags(&f.command);
         // The recorded command also spells out the defaults it ran with.
@@ -192,4 +208,79 @@ fn mass_policies_succeed_in_every_configuration_and_with_the_masses_swapped() {
             assert!(r.success_rate >= 0.9, "{name}, {what}: success {}", r.success_rate);
         }
     }
+}
+
+/// Greedy episodes of a physics-aware policy in `scenes`, each with the budget `rule` ("none",
+/// "1.5x", ...), from `seed`.
+fn aware(
+    file: &PolicyFile,
+    scenes: EvalScenes,
+    rule: &str,
+    episodes: usize,
+    seed: u64,
+    edits: Edits,
+) -> EvalReport {
+    let task = file.task_config.clone().expect("a pushing-task policy");
+    let opts = EvalOptions {
+        episodes,
+        seed,
+        start_noise: if matches!(scenes, EvalScenes::Random { .. }) { 0.0 } else { 0.05 },
+        budget_rule: BudgetRule::parse(rule).unwrap(),
+        edits,
+        scenes,
+        ..EvalOptions::default()
+    };
+    evaluate(&file.policy, &task, file.cost.unwrap(), &opts).unwrap()
+}
+
+fn named(name: &str) -> EvalScenes {
+    EvalScenes::Named { name: name.into() }
+}
+
+#[test]
+fn the_physics_aware_mass_policy_pushes_the_lighter_box_whatever_the_masses_and_their_places() {
+    let f = load("mass-aware");
+    // Drawn scenes (masses 5 to 100 kg in either order, anywhere in a circle anywhere in the room):
+    // measured over 200 scenes from scene seed 1000, success 0.80, the lightest box in 1.00.
+    let r = aware(&f, EvalScenes::Random { seed: 5151 }, "none", 60, 77, Edits::default());
+    assert!(r.success_rate >= 0.65, "drawn scenes: success {}", r.success_rate);
+    assert!(r.lighter_rate >= 0.9, "drawn scenes: lighter box in {}", r.lighter_rate);
+    // The lab's mass-near scene, as shipped and with the masses swapped (the 10 kg box now ahead):
+    // the shipped no-cost policy of that scene fails once they are swapped; this one follows the
+    // light box (measured 1.00 both ways).
+    for masses in [None, Some(vec![50.0, 10.0])] {
+        let edits = Edits { masses: masses.clone(), ..Edits::default() };
+        let r = aware(&f, named("mass-near-0"), "none", 20, 606, edits);
+        assert!(r.success_rate >= 0.9, "mass-near, masses {masses:?}: success {}", r.success_rate);
+        assert!(r.lighter_rate >= 0.9, "mass-near, masses {masses:?}: lighter box in {}", r.lighter_rate);
+    }
+}
+
+#[test]
+fn the_physics_aware_mass_policy_spends_less_under_a_budget_and_keeps_it() {
+    let f = load("mass-aware");
+    // The paper's eight layouts at twice the least energy (measured over 20 episodes each from
+    // seed 909: success 1.00 and within the budget 1.00 in every one, 37.6 J on average against
+    // 40.1 J without a budget; at 1.5x it succeeds in only 0.30 to 0.90: docs/training.md).
+    let (mut free_sum, mut held_sum) = (0.0, 0.0);
+    for k in 0..8 {
+        let scene = format!("mass-{k}");
+        let free = aware(&f, named(&scene), "none", 20, 4321, Edits::default());
+        let held = aware(&f, named(&scene), "2x", 20, 4321, Edits::default());
+        assert!(
+            free.success_rate >= 0.9 && held.success_rate >= 0.9,
+            "{scene}: success {} {}",
+            free.success_rate,
+            held.success_rate
+        );
+        assert!(held.within_budget >= 0.9, "{scene}: within budget {}", held.within_budget);
+        free_sum += free.mean_energy;
+        held_sum += held.mean_energy;
+    }
+    assert!(
+        held_sum <= 0.97 * free_sum,
+        "{} J at 2x against {} J without a budget",
+        held_sum / 8.0,
+        free_sum / 8.0
+    );
 }

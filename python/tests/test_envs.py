@@ -209,3 +209,33 @@ def test_render_mode_argument_and_bad_mode():
     small = pushwork.PushEnv(render_mode="rgb_array", render_size=(64, 48))
     small.reset(seed=0)
     assert small.render().shape == (48, 64, 3)
+
+
+@pytest.mark.parametrize("name", ["friction-aware", "mass-aware"])
+def test_a_physics_aware_policy_plays_its_own_env_and_keeps_to_a_budget_given_in_the_config(name):
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "web" / "policies" / f"{name}.json"
+    policy = pushwork.Policy(path)
+    env = policy.make_env()
+    # The scene observation: its size (not a multiple of a pose's 4 values for mass), unbounded.
+    assert env.observation_space.shape == (policy.observation_size,)
+    with _no_warning():
+        check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=5)
+    assert obs.shape == (policy.observation_size,) and env.observation_space.contains(obs)
+    # At a budget given in the config, an episode ends over it, saying so: the paper's scene (the
+    # heavy box ahead in mass-near), driving straight into the box.
+    cfg = pushwork.task_config("friction" if policy.task == "friction" else "mass-near")
+    cfg["observation"] = "scene"
+    cfg["budget"] = {"kind": "joules", "joules": 0.5}
+    tight = pushwork.PushEnv(config=cfg, cost="none")
+    assert tight.observation_space.shape == (policy.observation_size,)
+    tight.reset(seed=5)
+    for _ in range(400):
+        obs, reward, terminated, truncated, info = tight.step(0)
+        if terminated or truncated:
+            break
+    assert terminated and info["over_budget"] and info["case"] == "over-budget", info
+    assert reward <= -100 + 1e-6
+    assert tight.summary()["pushing_energy"] > 0.5

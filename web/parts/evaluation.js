@@ -34,20 +34,28 @@ export class Evaluator {
     const panes = lab.panes.map((p, i) => ({ i, entry: lab.entryOf(p) })).filter((x) => x.entry);
     const job = ++this.job;
     const t0 = performance.now();
-    const edits = { ...lab.scene.edits };
     const configuration = sceneOnly && configurationCount(cfg) > 1 ? lab.scene.configuration : undefined;
     const done = new Promise((resolve, reject) => this.waiting.set(job, { resolve, reject }));
     this.worker.postMessage({
       type: 'evaluate',
       job,
       module: this.stage.module,
-      policies: panes.map(({ entry }) => ({
+      policies: panes.map(({ i, entry }) => ({
         text: entry.text,
-        options: { episodes, seed: 1000 + lab.scene.seed, trajectories, configuration, env: { ...edits, config: cfg, observation: entry.frame } },
+        options: evalOptions(lab, i, { episodes, seed: 1000 + lab.scene.seed, trajectories, configuration, env: lab.envOptions(lab.panes[i], cfg) }),
       })),
     });
     return done.then((reports) => ({ panes, reports, cfg, seconds: (performance.now() - t0) / 1000 }));
   }
+}
+
+/** A pane's evaluation options: a physics-aware policy plays every episode to the pane's budget
+ * (none, or the factor of each episode's least energy). */
+function evalOptions(lab, i, o) {
+  const pane = lab.panes[i];
+  if (lab.entryOf(pane).aware) o.budgetRule = pane.budget;
+  if (o.configuration === undefined) delete o.configuration;
+  return o;
 }
 
 /** The "Evaluate" panel. */
@@ -98,7 +106,7 @@ export class EvaluationPanel {
       const { i, entry } = panes[k];
       const side = this.views[i].side.toUpperCase();
       const energy = r.meanEnergy === null ? 'no successes' : `${r.meanEnergy.toFixed(1)} J per success`;
-      const within = r.withinBudget === null ? '' : `, ${(100 * r.withinBudget).toFixed(0)}% within ${r.budget} J`;
+      const within = r.withinBudget === null ? '' : `, ${(100 * r.withinBudget).toFixed(0)}% within ${entry.aware ? `the episode's budget (${lab.panes[i].budget})` : `${r.budget} J`}`;
       const alpha = r.medianAlpha === null ? '' : `, median alpha ${r.medianAlpha.toFixed(2)}`;
       const heavy = r.heavyRate === null ? '' : `, heavy box in ${(100 * r.heavyRate).toFixed(0)}% of successes`;
       return `${side} (${entry.label}): success ${r.successRate.toFixed(2)}, ${energy}${within}${alpha}${heavy}, ${r.meanSteps.toFixed(0)} steps on average`;

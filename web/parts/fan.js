@@ -6,18 +6,6 @@ import { KEYBOARD } from '../lab.js';
 
 export const FAN_EPISODES = 20;
 
-/** The length (m) of a path over the band of higher friction. */
-export function roughLength(path, floor) {
-  const rough = floor.muAbove > floor.muBelow ? (y) => y >= (floor.splitY ?? 0) : (y) => y < (floor.splitY ?? 0);
-  let sum = 0;
-  for (let k = 1; k < path.length; k++) {
-    const [x0, y0] = path[k - 1];
-    const [x1, y1] = path[k];
-    if (rough(0.5 * (y0 + y1))) sum += Math.hypot(x1 - x0, y1 - y0);
-  }
-  return sum;
-}
-
 export class Fan {
   constructor(stage, evaluator, views) {
     this.stage = stage;
@@ -52,7 +40,9 @@ export class Fan {
     const mine = ++this.job;
     const r = await this.evaluator.evaluate(FAN_EPISODES, true, true);
     if (mine !== this.job) return;
-    const floor = r.cfg.floor;
+    // A dragged start is exact; otherwise the seed's start is jittered by the start noise.
+    const starts = lab.scene.placement ? 'from this start' : `from starts jittered by ${this.stage.facts.startNoise} m`;
+    const within = (rep) => (rep.withinBudget === null ? '' : `, ${(100 * rep.withinBudget).toFixed(0)}% within budget`);
     this.summary = {};
     r.reports.forEach((rep, k) => {
       const view = this.views[r.panes[k].i];
@@ -61,14 +51,17 @@ export class Fan {
       const energy = rep.meanEnergy === null ? 'no successes' : `${rep.meanEnergy.toFixed(0)} J per success`;
       let text;
       if (r.cfg.goal.kind === 'region') {
-        const rough = rep.runs.map((e) => roughLength(e.boxPaths[0], floor));
-        const mean = rough.reduce((a, b) => a + b, 0) / Math.max(1, rough.length);
+        // The engine's measure (EpisodeSummary.roughPath: by the footprint's share on the rougher
+        // band, for any band line); NaN on a floor of one mu.
+        const rough = rep.runs.map((e) => e.summary.roughPath).filter((v) => Number.isFinite(v));
+        const mean = rough.length ? rough.reduce((a, b) => a + b, 0) / rough.length : null;
         this.summary[view.side] = { rough: mean, heavy: null, success: rep.successRate, energy: rep.meanEnergy };
-        text = `Grey: ${rep.episodes} episodes from jittered starts. Success ${rep.successRate.toFixed(2)}, ${energy}; box path on the rough band ${mean.toFixed(2)} m on average.`;
+        const where = mean === null ? 'one mu everywhere' : `box path on the rougher band ${mean.toFixed(2)} m on average`;
+        text = `Grey: ${rep.episodes} episodes ${starts}. Success ${rep.successRate.toFixed(2)}, ${energy}${within(rep)}; ${where}.`;
       } else {
         const heavy = ok.filter((e) => e.summary.heavyChosen).length;
         this.summary[view.side] = { rough: null, heavy: ok.length ? heavy / ok.length : null, success: rep.successRate, energy: rep.meanEnergy };
-        text = `Grey: ${rep.episodes} episodes from jittered starts. Success ${rep.successRate.toFixed(2)}, ${energy}; pushed the heavy box ${heavy} times, the light one ${ok.length - heavy}.`;
+        text = `Grey: ${rep.episodes} episodes ${starts}. Success ${rep.successRate.toFixed(2)}, ${energy}${within(rep)}; pushed the heavy box ${heavy} times, the light one ${ok.length - heavy}.`;
       }
       view.setFan(paths, text);
     });

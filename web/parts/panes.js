@@ -3,10 +3,14 @@
 // meter against the policy's budget, the action probabilities, the status, the fan's summary and
 // the readout. A pane owns its DOM, its renderer, its fan of faint paths and the policy it plays
 // in each task; it reads the model (`stage.lab.panes[i]`) and never changes the scene itself.
-// Room to grow: a per-pane control (an energy budget slider, say) goes in the pane's `controls`
-// slot, and the policy a pane plays per task is `choice[task]`.
+// A physics-aware policy gets its energy-budget knob in the pane's `controls` slot (none, or a
+// factor of the scene's least energy, shown in joules); the policy a pane plays per task is
+// `choice[task]`.
 import { accent, escape, fmt, WHERE } from './dom.js';
-import { KEYBOARD } from '../lab.js';
+import { BUDGET_FACTORS, KEYBOARD, budgetPhrase } from '../lab.js';
+
+/** The knob's positions: 0 is no budget, then the factors, tightest last. */
+const KNOB = ['none', ...BUDGET_FACTORS.slice().reverse().map((f) => `${f}x`)];
 
 const SYMBOLS = { forward: '\u2191', 'turn left': '\u21b6', 'turn right': '\u21b7', stop: '\u25a0' };
 const ORIGINS = { shipped: 'Shipped', trained: 'Trained in this tab', imported: 'Imported' };
@@ -26,6 +30,39 @@ export class PaneView {
     this.renderer = new Renderer(this.el.canvas);
     this.choice = {}; // task -> the policy id this pane played there
     this.buildPad();
+    this.buildBudget();
+  }
+
+  /** The energy-budget knob of a physics-aware policy; `onBudget(rule)` is called on a change
+   * (set by the page: it replays the episode at the new budget). */
+  buildBudget() {
+    const { side } = this;
+    this.el.controls.innerHTML = `<label class="budget" id="budget-label-${side}"><span class="lbl">Energy budget</span> <input id="budget-${side}" type="range" min="0" max="${KNOB.length - 1}" step="1" value="0" aria-describedby="budget-value-${side}"> <output id="budget-value-${side}" for="budget-${side}"></output></label>`;
+    this.el.budget = this.el.controls.querySelector('input');
+    this.el.budgetValue = this.el.controls.querySelector('output');
+    this.el.budgetLabel = this.el.controls.querySelector('label');
+    this.onBudget = null;
+    this.el.budget.addEventListener('input', this.stage.errors.guard('budget', () => {
+      const rule = KNOB[Number(this.el.budget.value)];
+      if (this.onBudget) this.onBudget(rule);
+    }));
+  }
+
+  /** Shows the knob for a physics-aware policy, at the pane's budget, with its joules. */
+  renderBudget(entry) {
+    const show = Boolean(entry && entry.aware);
+    this.el.budgetLabel.hidden = !show;
+    if (!show) return;
+    const rule = this.pane.budget;
+    const k = KNOB.indexOf(rule);
+    if (k >= 0 && Number(this.el.budget.value) !== k) this.el.budget.value = String(k);
+    const joules = this.pane.env.budget();
+    const least = this.pane.env.leastEnergy();
+    const text = joules === undefined || joules === null
+      ? `none (least energy of this scene: ${fmt(least, 0)} J)`
+      : `${rule.replace('x', '\u00d7')} the least energy = ${joules.toFixed(0)} J`;
+    this.el.budgetValue.textContent = text;
+    this.el.budget.setAttribute('aria-valuetext', `${budgetPhrase(rule)}: ${text}`);
   }
 
   /** The model's pane. */
@@ -75,7 +112,7 @@ export class PaneView {
   /** The policy this pane plays in `task`: the one it played there before, if still listed. */
   policyFor(task, fallback) {
     const id = this.choice[task] ?? fallback;
-    return id === KEYBOARD || this.stage.catalogue.get(id)?.task === task ? id : fallback;
+    return id === KEYBOARD || this.stage.catalogue.get(id)?.tasks.includes(task) ? id : fallback;
   }
 
   /** The faint box paths of the fan, and its one-line summary ('' clears both). */
@@ -105,6 +142,7 @@ export class PaneView {
     const s = pane.env.episode().summary;
     const boxes = cfg.boxes.map((b, k) => `${b.mass} kg box at (${f[3 + 3 * k].toFixed(2)}, ${f[4 + 3 * k].toFixed(2)})`).join(', ');
     canvas.setAttribute('aria-label', `${this.name}, ${this.label()}: step ${s.steps}, robot at (${f[0].toFixed(2)}, ${f[1].toFixed(2)}), ${boxes}; ${s.pushingEnergy.toFixed(1)} J so far.`);
+    this.renderBudget(entry);
     this.renderMeter(s, entry, meterScale);
     this.renderProbabilities(shown.length);
     this.renderStatus(s, cfg);
@@ -113,7 +151,7 @@ export class PaneView {
   }
 
   renderMeter(s, entry, scale) {
-    const budget = entry && entry.budget ? entry.budget.joules : null;
+    const budget = paneBudget(this.pane, entry);
     const meter = this.el.meter;
     const fill = meter.querySelector('.fill');
     fill.style.width = `${Math.min(100, (100 * s.pushingEnergy) / scale)}%`;
@@ -123,9 +161,12 @@ export class PaneView {
     if (budget !== null) limit.style.left = `${Math.min(100, (100 * budget) / scale)}%`;
     meter.setAttribute('aria-valuemax', String(scale));
     meter.setAttribute('aria-valuenow', s.pushingEnergy.toFixed(1));
-    meter.querySelector('.meter-text').textContent = budget !== null
-      ? `${s.pushingEnergy.toFixed(1)} J of a ${budget} J budget`
-      : `${s.pushingEnergy.toFixed(1)} J pushing energy`;
+    // A physics-aware policy's budget is this episode's limit (above it the episode ends); a
+    // Lagrangian policy's is the average it was trained towards, not a limit.
+    const text = budget === null ? `${s.pushingEnergy.toFixed(1)} J pushing energy`
+      : entry.aware ? `${s.pushingEnergy.toFixed(1)} J of a ${budget.toFixed(0)} J budget`
+        : `${s.pushingEnergy.toFixed(1)} J (trained towards ${budget.toFixed(0)} J on average)`;
+    meter.querySelector('.meter-text').textContent = text;
   }
 
   /** The action of the last step shown and the policy's probabilities then. */
@@ -156,7 +197,8 @@ export class PaneView {
     if (this.pane.over && lab.t >= this.pane.results.length) {
       status.textContent = s.success
         ? `Success in ${s.steps} steps, ${s.pushingEnergy.toFixed(1)} J${s.pushedOut !== null ? ` (the ${cfg.boxes[s.pushedOut].mass} kg box)` : ''}`
-        : s.collidedOut ? `Ended: ${s.collisions} collisions` : `Time is up after ${s.steps} steps`;
+        : s.overBudget ? `Over its ${s.budget.toFixed(0)} J budget after ${s.steps} steps`
+          : s.collidedOut ? `Ended: ${s.collisions} collisions` : `Time is up after ${s.steps} steps`;
       status.className = `status ${s.success ? 'ok' : 'bad'}`;
     } else {
       status.textContent = s.steps ? `Step ${s.steps}` : 'Ready';
@@ -195,12 +237,21 @@ export function makePaneMarkup(template, container, sides) {
   }
 }
 
+/** The energy budget a pane's episode is held to (J), or null: a physics-aware policy's is the
+ * episode's own (the pane's knob); another policy's is the one it was trained to keep on average
+ * (a target, not a limit of the episode). */
+export function paneBudget(pane, entry) {
+  if (!entry) return null;
+  if (entry.aware) return pane.env.budget() ?? null;
+  return entry.budget ? entry.budget.joules : null;
+}
+
 /** The energy meters' common full scale (J): the larger pane's energy or budget, with room. */
 export function meterScale(lab) {
   let m = 0;
   for (const p of lab.panes) {
-    const e = lab.entryOf(p);
-    m = Math.max(m, p.env.episode().summary.pushingEnergy, e && e.budget ? e.budget.joules * 1.25 : 0);
+    const b = paneBudget(p, lab.entryOf(p));
+    m = Math.max(m, p.env.episode().summary.pushingEnergy, b !== null ? b * 1.25 : 0);
   }
   return Math.max(50, Math.ceil((m * 1.1) / 10) * 10);
 }

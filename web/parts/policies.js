@@ -28,14 +28,18 @@ export class Policies {
     }));
   }
 
-  /** Fetches a task's shipped policies into the catalogue (once). */
+  /** Fetches a task's shipped policies into the catalogue (once). A policy listed under several
+   * tasks (a physics-aware one plays every scene of its distribution) is fetched once and listed
+   * in each. */
   async load(task) {
     if (this.loaded.has(task)) return;
-    const spec = this.stage.index.tasks[task];
-    for (const p of spec.policies) {
+    const tasks = this.stage.index.tasks;
+    for (const p of tasks[task].policies) {
+      if (this.stage.catalogue.get(p.id)) continue;
       const res = await fetch(`policies/${p.file}`);
       if (!res.ok) throw new Error(`cannot load the shipped policy ${p.file} (HTTP ${res.status})`);
-      this.stage.catalogue.add({ id: p.id, text: await res.text(), label: p.label, origin: 'shipped', description: p.description || '' });
+      const listed = Object.keys(tasks).filter((t) => tasks[t].policies.some((q) => q.id === p.id));
+      this.stage.catalogue.add({ id: p.id, text: await res.text(), label: p.label, origin: 'shipped', description: p.description || '', tasks: listed });
     }
     this.loaded.add(task);
   }

@@ -48,7 +48,8 @@ export class SceneControls {
 
   writeUrl() {
     const lab = this.stage.lab;
-    history.replaceState(null, '', `#${toHash(lab.scene, lab.panes.map((p) => p.policyId))}`);
+    const budgets = lab.panes.map((p) => (lab.entryOf(p)?.aware ? p.budget : null));
+    history.replaceState(null, '', `#${toHash(lab.scene, lab.panes.map((p) => p.policyId), budgets)}`);
   }
 
   /** The inputs show the scene. */
@@ -103,8 +104,9 @@ export class SceneControls {
   }
 
   /** Switches the task: its default scene (keeping the seed), each pane's policy there (the one it
-   * played there before, else the task's default), and the note. */
-  async setTask(task, policies) {
+   * played there before, else the task's default) and budget (the link's, else the task's default
+   * for that pane), and the note. */
+  async setTask(task, policies, budgets = [null, null]) {
     const { lab, index } = this.stage;
     await this.policies.load(task);
     const spec = index.tasks[task];
@@ -113,9 +115,10 @@ export class SceneControls {
     lab.scene = { ...defaultScene(task), seed: prev.seed };
     this.views.forEach((v, i) => {
       const wanted = policies ? policies[i] : undefined;
-      v.pane.policyId = wanted !== undefined && (wanted === KEYBOARD || this.stage.catalogue.get(wanted)?.task === task)
+      v.pane.policyId = wanted !== undefined && (wanted === KEYBOARD || this.stage.catalogue.get(wanted)?.tasks.includes(task))
         ? wanted
         : v.policyFor(task, spec.default[i]);
+      v.pane.budget = budgets[i] || (spec.budgets && spec.budgets[i]) || 'none';
     });
     this.el.task.value = task;
     this.policies.refresh();
@@ -125,9 +128,9 @@ export class SceneControls {
   /** Applies a shared link; what it could not use is named in one message. */
   async applyHash(hash) {
     const { stage } = this;
-    const { scene, policies, problems } = fromHash(hash, stage.facts);
+    const { scene, policies, budgets, problems } = fromHash(hash, stage.facts);
     const task = scene.task || stage.lab.scene.task;
-    await this.setTask(task, policies.map((p, i) => p || stage.index.tasks[task].default[i]));
+    await this.setTask(task, policies.map((p, i) => p || stage.index.tasks[task].default[i]), budgets);
     const missing = policies.filter((p) => p && p !== KEYBOARD && !stage.catalogue.get(p));
     if (missing.length) problems.push(`policies ${missing.join(', ')}: not in this lab (trained or imported policies live only in the tab that made them); showing the defaults`);
     const lab = stage.lab;

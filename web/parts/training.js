@@ -1,10 +1,14 @@
-// "Train in this tab": a reward (no cost, the paper's variants, or an energy budget with its
-// slider) and a length; PPO runs in its own worker one update at a time, the learning curve draws
-// as it goes, Stop keeps a partly trained policy under its own name, and a finished policy plays
-// in the left pane (if the scene is still its task's).
+// "Train in this tab": fine-tuning the left pane's physics-aware policy to the scene on screen
+// (the default: it keeps its energy knob), or a fresh policy with a reward (no cost, the paper's
+// variants, or an energy budget with its slider) and a length; PPO runs in its own worker one
+// update at a time, the learning curve draws as it goes, Stop keeps a partly trained policy under
+// its own name, and a finished policy plays in the left pane (if the scene is still its task's).
 import { lineChart } from '../charts.js';
+import { editOptions } from '../lab.js';
 
+const FINE_TUNE = 'fine-tune';
 const COSTS = [
+  [FINE_TUNE, 'fine-tune the left physics-aware policy to this scene'],
   ['budget', 'no cost, under an energy budget (constrained PPO)'],
   ['none', 'no physical cost (time only)'],
   ['pushing-running', 'paper: pushing energy, running bounds'],
@@ -23,7 +27,7 @@ export class TrainingPanel {
     this.curve = [];
     this.budget = null;
     const offered = new Set(stage.facts.costVariants);
-    for (const [v, l] of COSTS) if (v === 'budget' || offered.has(v)) els.cost.add(new Option(l, v));
+    for (const [v, l] of COSTS) if (v === 'budget' || v === FINE_TUNE || offered.has(v)) els.cost.add(new Option(l, v));
     const guard = (fn) => stage.errors.guard('training', fn);
     els.cost.addEventListener('change', () => this.budgetLabel());
     els.budget.addEventListener('input', () => this.budgetLabel());
@@ -32,6 +36,31 @@ export class TrainingPanel {
     els.steps.addEventListener('change', () => this.worker || this.renderChart());
     this.budgetLabel();
     this.renderChart();
+  }
+
+  /** What to train: `{ recipe, from }`, `from` the policy file text a fine-tuning starts from. */
+  plan() {
+    const lab = this.stage.lab;
+    if (this.el.cost.value !== FINE_TUNE) return { recipe: this.recipe(), from: null };
+    const pane = lab.panes[0];
+    const entry = lab.entryOf(pane);
+    if (!entry || !entry.aware) {
+      throw new Error('Fine-tuning starts from a physics-aware policy: choose "physics-aware, energy knob" in the left pane, or another reward.');
+    }
+    // The scene on screen with its edits, as the engine builds it; its starts jittered by the
+    // start noise in training, as the lab's are.
+    const env = new this.stage.wasm.Env(lab.scene.task, { ...editOptions(lab.scene.edits), config: lab.config(), cost: 'none' });
+    let scene;
+    try {
+      scene = env.config();
+    } finally {
+      env.free();
+    }
+    const recipe = {
+      task: entry.task, cost: 'none', seed: lab.scene.seed + 1, steps: Number(this.el.steps.value), scene,
+      startNoise: this.stage.facts.startNoise, from: entry.label,
+    };
+    return { recipe, from: entry.text };
   }
 
   recipe() {
@@ -51,9 +80,10 @@ export class TrainingPanel {
   }
 
   budgetLabel() {
-    const useBudget = this.el.cost.value === 'budget';
+    const cost = this.el.cost.value;
+    const useBudget = cost === 'budget';
     this.el.budget.disabled = !useBudget;
-    this.el.budgetValue.textContent = useBudget ? `${this.el.budget.value} J` : 'none';
+    this.el.budgetValue.textContent = useBudget ? `${this.el.budget.value} J` : cost === FINE_TUNE ? 'its knob' : 'none';
   }
 
   /** The learning curve in two charts, one unit each: the success rate, and the energy of the
@@ -80,7 +110,7 @@ export class TrainingPanel {
     const { stage, el } = this;
     stage.errors.clear('training');
     if (this.worker) return;
-    const recipe = this.recipe();
+    const { recipe, from } = this.plan();
     const job = ++this.job;
     this.curve = [];
     this.budget = recipe.budget || null;
@@ -89,7 +119,9 @@ export class TrainingPanel {
     this.renderChart();
     el.start.disabled = true;
     el.stop.disabled = false;
-    el.status.textContent = `Training a ${recipe.task} policy (${recipe.budget ? `budget ${recipe.budget} J` : recipe.cost})\u2026`;
+    el.status.textContent = from
+      ? `Fine-tuning "${recipe.from}" to this scene\u2026`
+      : `Training a ${recipe.task} policy (${recipe.budget ? `budget ${recipe.budget} J` : recipe.cost})\u2026`;
     const finish = () => {
       worker.terminate();
       this.worker = null;
@@ -111,7 +143,8 @@ export class TrainingPanel {
         const sr = p.successRate === null ? 'no episode finished yet' : `success ${p.successRate.toFixed(2)}`;
         const energy = p.successEnergy === null ? '' : `, ${p.successEnergy.toFixed(0)} J per success`;
         const lam = recipe.budget ? `, multiplier ${p.lagrangeMultiplier.toFixed(2)}` : '';
-        el.status.textContent = `${(p.steps / 1000).toFixed(0)}k of ${(p.totalSteps / 1000).toFixed(0)}k steps, ${m.seconds.toFixed(0)} s: ${sr}${energy}${lam} (sampled actions)`;
+        const left = p.steps > 0 ? `, about ${((m.seconds * (p.totalSteps - p.steps)) / p.steps).toFixed(0)} s left` : '';
+        el.status.textContent = `${(p.steps / 1000).toFixed(0)}k of ${(p.totalSteps / 1000).toFixed(0)}k steps, ${m.seconds.toFixed(0)} s${left}: ${sr}${energy}${lam} (sampled actions)`;
         this.renderChart();
       } else if (m.type === 'policy') {
         finish();
@@ -121,20 +154,22 @@ export class TrainingPanel {
         stage.errors.show('training', `training failed: ${m.message}`);
       }
     });
-    worker.postMessage({ type: 'train', job, module: stage.module, recipe });
+    worker.postMessage({ type: 'train', job, module: stage.module, recipe, from });
   }
 
   /** Adds the trained policy to the catalogue, and plays it on the left if it finished. */
   adopt(m, recipe) {
     const { catalogue, lab } = this.stage;
     const n = catalogue.counter + 1;
-    const what = recipe.budget ? `budget ${recipe.budget} J` : recipe.cost === 'none' ? 'no cost' : recipe.cost;
+    const what = recipe.from ? `${recipe.from}, fine-tuned here` : recipe.budget ? `budget ${recipe.budget} J` : recipe.cost === 'none' ? 'no cost' : recipe.cost;
     const label = m.stopped
       ? `trained #${n}: ${what}, stopped at ${(m.steps / 1000).toFixed(0)}k of ${(recipe.steps / 1000).toFixed(0)}k steps`
       : `trained #${n}: ${what}, ${(m.steps / 1000).toFixed(0)}k steps`;
-    const entry = catalogue.add({ id: catalogue.nextId('trained'), text: m.json, label, origin: 'trained' });
+    // A fine-tuned physics-aware policy is listed where its origin is.
+    const origin = recipe.from ? lab.catalogue.forTask(lab.scene.task).find((e) => e.label === recipe.from) : null;
+    const entry = catalogue.add({ id: catalogue.nextId('trained'), text: m.json, label, origin: 'trained', tasks: origin ? origin.tasks : null });
     const status = this.el.status;
-    if (entry.task !== lab.scene.task) {
+    if (!entry.tasks.includes(lab.scene.task)) {
       status.textContent = `Done in ${m.seconds.toFixed(0)} s: "${label}" is in the policy lists of the ${entry.task} scene (you switched scenes while it trained).`;
       return;
     }

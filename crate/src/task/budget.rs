@@ -55,12 +55,21 @@ impl BudgetRule {
     pub fn validate(&self) -> Result<(), Error> {
         match *self {
             BudgetRule::None => Ok(()),
-            BudgetRule::Joules { joules } => check_range("budget.joules", joules, 0.0, 1e6),
-            BudgetRule::Factor { factor } => check_range("budget.factor", factor, 0.0, MAX_FACTOR),
+            BudgetRule::Joules { joules } => {
+                check_range("budget.joules", joules, 0.0, 1e6)?;
+                if joules > 0.0 {
+                    Ok(())
+                } else {
+                    Err(Error::invalid("budget.joules", "must be above 0 J: a push spends energy"))
+                }
+            }
+            // Below 1 a factor gives less than the least energy the scene needs: no episode could
+            // keep it.
+            BudgetRule::Factor { factor } => check_range("budget.factor", factor, 1.0, MAX_FACTOR),
             BudgetRule::Drawn { none_share, factor } => {
                 check_range("budget.none_share", none_share, 0.0, 1.0)?;
-                check_range("budget.factor.min", factor.min, 0.0, MAX_FACTOR)?;
-                check_range("budget.factor.max", factor.max, 0.0, MAX_FACTOR)?;
+                check_range("budget.factor.min", factor.min, 1.0, MAX_FACTOR)?;
+                check_range("budget.factor.max", factor.max, 1.0, MAX_FACTOR)?;
                 if factor.min > factor.max {
                     return Err(Error::invalid(
                         "budget.factor",
@@ -163,7 +172,19 @@ mod tests {
         let none = draws.iter().filter(|d| d.is_none()).count();
         assert!((60..140).contains(&none), "{none}");
         assert!(draws.iter().flatten().all(|j| (105.0..=250.0).contains(j)));
-        for bad in ["-3J", "nanx", "drawn:2:1-2", "drawn:0.2:2-1", "90", "1e9J"] {
+        // A budget no episode could keep (no energy, or less than the least energy) is refused.
+        for bad in [
+            "-3J",
+            "nanx",
+            "drawn:2:1-2",
+            "drawn:0.2:2-1",
+            "90",
+            "1e9J",
+            "0J",
+            "0x",
+            "0.9x",
+            "drawn:0.2:0.5-2",
+        ] {
             assert!(BudgetRule::parse(bad).is_err(), "{bad}");
         }
         assert!(BudgetRule::parse("drawn:0.2:2-1").unwrap_err().to_string().contains("budget.factor"));

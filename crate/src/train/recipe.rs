@@ -115,6 +115,12 @@ pub struct Recipe {
     pub budget_after: f64,
     /// The weight of the energy shaping of episodes with a budget (default: 0).
     pub energy_shaping: f64,
+    /// Train on this scene (a task config of the task, e.g. the one a page shows after its edits
+    /// and drags) in place of the named task's own (default: none).
+    pub scene: Option<TaskConfig>,
+    /// The policy this training fine-tunes (a file name or label, recorded; the trainer starts
+    /// from its weights: [`Recipe::trainer_from`]) (default: none, a fresh policy).
+    pub from: Option<String>,
     /// Threads for rollouts and gradients, 0 for all cores (default: 0; results do not depend on it).
     #[serde(skip)]
     pub threads: usize,
@@ -142,6 +148,8 @@ impl Default for Recipe {
             behind_share: 0.0,
             budget_after: 0.0,
             energy_shaping: 0.0,
+            scene: None,
+            from: None,
             threads: 0,
         }
     }
@@ -170,6 +178,18 @@ impl Recipe {
     /// The task config it trains on (validated).
     pub fn task_config(&self) -> Result<TaskConfig, Error> {
         let mut task = TaskConfig::named(&self.task)?;
+        if let Some(scene) = &self.scene {
+            scene.validate()?;
+            if scene.boxes.len() != task.boxes.len()
+                || std::mem::discriminant(&scene.goal) != std::mem::discriminant(&task.goal)
+            {
+                return Err(Error::invalid(
+                    "scene",
+                    format!("is not a scene of the {} task (its boxes or its goal differ)", self.task),
+                ));
+            }
+            task = scene.clone();
+        }
         if let Some(k) = self.configuration {
             task = task.only_configuration(k)?;
         }
@@ -295,6 +315,13 @@ impl Recipe {
         if self.energy_shaping != 0.0 {
             c += &format!(" --energy-shaping {}", self.energy_shaping);
         }
+        if self.scene.is_some() {
+            // The scene itself is in the policy file, as training.recipe.scene.
+            c += " --scene scene.json";
+        }
+        if let Some(f) = &self.from {
+            c += &format!(" --from {f}");
+        }
         if let Some(b) = &self.budget {
             c += &format!(" --budget {}", b.joules);
             if b.energy != EnergyKind::Pushing {
@@ -348,6 +375,21 @@ impl Recipe {
         Trainer::new(envs, ppo, self.seed)
     }
 
+    /// A trainer of this recipe that starts from `start`'s policy (fine-tuning), which must observe
+    /// what this recipe's task gives (the same observation names) and have its architecture.
+    pub fn trainer_from(&self, start: &PolicyFile) -> Result<Trainer<Env>, Error> {
+        let mut trainer = self.trainer()?;
+        let names = trainer.envs().next().map(|e| e.observation_names()).unwrap_or_default();
+        if start.observation != names {
+            return Err(Error::invalid(
+                "from",
+                "the policy observes other things than this training's task gives (train with its observation frame and task)",
+            ));
+        }
+        trainer.start_from(&start.policy)?;
+        Ok(trainer)
+    }
+
     /// The policy file of a trainer of this recipe, recording `command`.
     pub fn policy_file(&self, trainer: &Trainer<Env>, command: String) -> Result<PolicyFile, Error> {
         Ok(PolicyFile::from_trainer(trainer, &self.task_config()?, self.cost, command))
@@ -355,8 +397,18 @@ impl Recipe {
 
     /// Trains to the end, calling `progress` after every update; the policy file records
     /// `command`.
-    pub fn train(&self, command: String, mut progress: impl FnMut(&UpdateStats)) -> Result<Trained, Error> {
-        let mut trainer = self.trainer()?;
+    pub fn train(&self, command: String, progress: impl FnMut(&UpdateStats)) -> Result<Trained, Error> {
+        self.run(self.trainer()?, command, progress)
+    }
+
+    /// Trains `trainer` (of this recipe: [`Recipe::trainer`] or [`Recipe::trainer_from`]) to the
+    /// end, calling `progress` after every update; the policy file records `command`.
+    pub fn run(
+        &self,
+        mut trainer: Trainer<Env>,
+        command: String,
+        mut progress: impl FnMut(&UpdateStats),
+    ) -> Result<Trained, Error> {
         let mut history = Vec::new();
         while !trainer.done() {
             self.stage(&mut trainer)?;

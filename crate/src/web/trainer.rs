@@ -91,26 +91,57 @@ impl JsTrainer {
     pub fn new(
         #[wasm_bindgen(unchecked_optional_param_type = "Recipe")] options: JsValue,
     ) -> Result<JsTrainer, JsError> {
-        let mut v = if options.is_undefined() || options.is_null() {
-            Value::Object(Default::default())
-        } else if options.is_object() && !is_array(&options) {
-            json_of(&options, "", 0)?
-        } else {
-            return Err(bad("trainer options", "must be an object"));
-        };
-        // A budget given as a number of joules.
-        if let Some(b) = v.get_mut("budget") {
-            if let Some(j) = b.as_f64() {
-                *b = serde_json::json!({ "joules": j });
+        let recipe = recipe_of(&options)?;
+        let trainer = recipe.trainer().map_err(js)?;
+        Ok(JsTrainer { trainer, recipe })
+    }
+
+    /// `Trainer.fineTune(policy, recipe)`: a training of `recipe` (as for `new Trainer`; give the
+    /// policy's `hidden` widths and observation frame) that starts from `policy`'s weights, e.g. a
+    /// physics-aware policy fine-tuned to the scene on screen (`recipe.scene`). `recipe.from`
+    /// names the policy in the new policy's command (default: "a policy of the page").
+    #[wasm_bindgen(js_name = fineTune)]
+    pub fn fine_tune(
+        policy: &JsPolicy,
+        #[wasm_bindgen(unchecked_optional_param_type = "Recipe")] options: JsValue,
+    ) -> Result<JsTrainer, JsError> {
+        let mut recipe = recipe_of(&options)?;
+        recipe.from.get_or_insert_with(|| "a policy of the page".into());
+        // What the options leave out is the policy's: its observation, its reward's shaping and
+        // budget rule, and its PPO settings (the learning rate a tenth of its own).
+        let file = &policy.file;
+        let given = |k: &str| named(&options, k);
+        if let Some(t) = &file.task_config {
+            if !given("observation") {
+                recipe.observation = Some(t.observation);
+            }
+            if !given("budgetRule") {
+                recipe.budget_rule = t.budget;
+            }
+            if !given("approachShaping") {
+                recipe.approach_shaping = t.approach_shaping;
+            }
+            if !given("energyShaping") {
+                recipe.energy_shaping = t.energy_shaping;
+            }
+            if !given("shaping") {
+                recipe.shaping = Some(t.shaping);
+            }
+            if !given("overBudgetReward") {
+                recipe.over_budget_reward = Some(t.over_budget_reward);
             }
         }
-        let mut recipe: Recipe = from_json_value(v, "trainer options")?;
+        let c = &file.training.config;
+        let o = &mut recipe.ppo;
+        o.hidden.get_or_insert_with(|| c.hidden.clone());
+        o.num_envs.get_or_insert(c.num_envs);
+        o.num_steps.get_or_insert(c.num_steps);
+        o.minibatch_size.get_or_insert(c.minibatch_size);
+        o.update_epochs.get_or_insert(c.update_epochs);
+        o.ent_coef.get_or_insert(c.ent_coef);
+        o.learning_rate.get_or_insert(c.learning_rate / 10.0);
         check_page_limits(&recipe)?;
-        if recipe.budget.is_some() && !options_name_cost(&options) {
-            recipe.cost = crate::task::CostVariant::None;
-        }
-        recipe.threads = 1;
-        let trainer = recipe.trainer().map_err(js)?;
+        let trainer = recipe.trainer_from(file).map_err(js)?;
         Ok(JsTrainer { trainer, recipe })
     }
 
@@ -130,6 +161,7 @@ impl JsTrainer {
             if self.trainer.done() {
                 break;
             }
+            self.recipe.stage(&mut self.trainer).map_err(js)?;
             done.push(self.trainer.update().map_err(js)?);
         }
         let p = Progress::of(&done);
@@ -183,7 +215,36 @@ impl JsTrainer {
     }
 }
 
+/// The recipe of a page's trainer options (checked against the page's limits).
+fn recipe_of(options: &JsValue) -> Result<Recipe, JsError> {
+    let mut v = if options.is_undefined() || options.is_null() {
+        Value::Object(Default::default())
+    } else if options.is_object() && !is_array(options) {
+        json_of(options, "", 0)?
+    } else {
+        return Err(bad("trainer options", "must be an object"));
+    };
+    // A budget given as a number of joules.
+    if let Some(b) = v.get_mut("budget") {
+        if let Some(j) = b.as_f64() {
+            *b = serde_json::json!({ "joules": j });
+        }
+    }
+    let mut recipe: Recipe = from_json_value(v, "trainer options")?;
+    check_page_limits(&recipe)?;
+    if recipe.budget.is_some() && !options_name_cost(options) {
+        recipe.cost = crate::task::CostVariant::None;
+    }
+    recipe.threads = 1;
+    Ok(recipe)
+}
+
 /// Did the options name a cost variant? (A budget without one trains the no-cost reward.)
 fn options_name_cost(options: &JsValue) -> bool {
-    options.is_object() && js_sys::Reflect::get(options, &"cost".into()).is_ok_and(|c| !c.is_undefined())
+    named(options, "cost")
+}
+
+/// Did the options give `key` (not undefined)?
+fn named(options: &JsValue, key: &str) -> bool {
+    options.is_object() && js_sys::Reflect::get(options, &key.into()).is_ok_and(|c| !c.is_undefined())
 }

@@ -6,11 +6,13 @@ export type EnergyKind = "pushing" | "exact" | "robot";
 /** The robot's drive: Fetch's torque- and power-limited wheels, or an ideal velocity servo. */
 export type Drive = "fetch" | "servo";
 /** The frame of the observation. */
-export type ObservationFrame = "world" | "robot";
+/** "scene": the physics a robot could sense or be told (the floor, the masses, the goal, the
+ * budget), in the robot's frame; `env.observationNames()` names each component. */
+export type ObservationFrame = "world" | "robot" | "scene";
 /** The tasks `new Env(task)` and recipes name. */
 export type TaskName = "friction" | "mass" | "mass-near";
 /** Which case of the paper's reward a step fell into. */
-export type RewardCase = "success" | "collision" | "push" | "idle";
+export type RewardCase = "success" | "collision" | "over-budget" | "push" | "idle";
 
 /** The options of `new Env(task, options)` and `Env.fromPolicy(policy, options)`; every one optional. */
 export interface EnvOptions {
@@ -42,6 +44,8 @@ export interface StepInfo {
   success: boolean;
   case: RewardCase;
   shaping: number;
+  /** The step spent more than the episode's energy budget (and ended it). */
+  overBudget: boolean;
 }
 
 /** What `env.step(action)` returns: Gymnasium's tuple with Safety-Gymnasium's cost. */
@@ -65,6 +69,14 @@ export interface EpisodeSummary {
   exactWork: number;
   robotEnergy: number;
   alpha: number | null;
+  /** Box 0's path on the rougher band (m); null on a floor of one mu. */
+  roughPath: number | null;
+  /** The scene's least pushing energy at the start (J). */
+  leastEnergy: number | null;
+  /** The episode's energy budget (J), or null. */
+  budget: number | null;
+  /** Did it end by spending more than its budget? */
+  overBudget: boolean;
   pushedOut: number | null;
   heavyChosen: boolean | null;
   episodeCost: number | null;
@@ -171,6 +183,20 @@ export interface Recipe {
   ppo?: PpoOverrides;
   /** A budget object, or a number of joules. */
   budget?: Budget | number | null;
+  /** Drawn scenes (the task's distribution) in place of its own starts. */
+  drawnScenes?: boolean;
+  /** Each episode's energy budget as the policy sees it (with the scene observation) and a hard limit. */
+  budgetRule?: { kind: "none" } | { kind: "joules"; joules: number } | { kind: "factor"; factor: number }
+    | { kind: "drawn"; noneShare: number; factor: { min: number; max: number } };
+  overBudgetReward?: number | null;
+  approachShaping?: number;
+  behindShare?: number;
+  budgetAfter?: number;
+  energyShaping?: number;
+  /** Train on this scene (a task config of the task) in place of the task's own starts. */
+  scene?: TaskConfig | null;
+  /** The policy a fine-tuning (`Trainer.fineTune`) started from, by name. */
+  from?: string | null;
 }
 
 /** The statistics of one PPO update. */
@@ -208,7 +234,17 @@ export interface EvalOptions {
 }
 
 export interface ConfigurationCounts { configuration: number; episodes: number; successes: number; heavy: number; }
-export interface EvalEpisode { summary: EpisodeSummary; robotPath: [number, number][]; boxPaths: [number, number][][]; }
+export interface EvalEpisode {
+  summary: EpisodeSummary; robotPath: [number, number][]; boxPaths: [number, number][][];
+  /** The scene the episode played (drawn or named scenes). */
+  scene?: TaskConfig;
+  /** Each box's least energy at the start (J), each box's mass (kg). */
+  boxLeast: number[]; masses: number[];
+  /** The energy of pushing box 0 straight to the goal (J), and whether the slippery band reaches it. */
+  straightEnergy: number | null; slipperyReachesGoal: boolean;
+  /** Steps of a scripted push of each box (null: it did not get out), with `scripted`. */
+  scriptedSteps: (number | null)[];
+}
 
 /** What `evaluatePolicy` returns (means over no episode are null). */
 export interface EvalReport {
@@ -218,9 +254,20 @@ export interface EvalReport {
   configurations: ConfigurationCounts[]; meanSteps: number; meanEnergyAll: number;
   energyP90: number | null; budget: number | null; budgetEnergy: EnergyKind | null;
   withinBudget: number | null; runs: EvalEpisode[];
+  /** Box 0's mean path on the rougher band (m), the scenes' mean least energy (J), the successes'
+   * energy over it, the share ended over budget, the share of successes that took the lightest and
+   * (with `scripted`) the quicker box. */
+  meanRoughPath: number | null; meanLeastEnergy: number | null; meanEnergyRatio: number | null;
+  overBudgetRate: number | null; lighterRate: number | null; quickerRate: number | null;
 }
 
-export interface TaskInfo { name: string; boxes: number; configurations: number; observationSize: number; trainingShaping: number; }
+export interface TaskInfo {
+  name: string; boxes: number; configurations: number; observationSize: number; trainingShaping: number;
+  /** The size of the scene observation (`observation: "scene"`). */
+  sceneObservationSize: number;
+  /** The distribution of the task's scenes (what a physics-aware policy was trained on). */
+  scenes: unknown;
+}
 
 /** The engine's constants (`constants()`), so that JS copies none. */
 export interface Constants {

@@ -20,8 +20,12 @@ POSITION_BOUND = 16.0
 RESET_OPTIONS = ("task", "config", "edits", "cost", "configuration")
 
 
-def observation_space(size: int) -> spaces.Box:
-    """The observation space of `size` values (see `PushEnv`, "Observation Space")."""
+def observation_space(size: int, frame: str = "world") -> spaces.Box:
+    """The observation space of `size` values (see `PushEnv`, "Observation Space"): poses within
+    their bounds, or, for the scene observation (`frame` "scene"), values without fixed bounds
+    (masses, mu, energies)."""
+    if frame == "scene":
+        return spaces.Box(low=-np.inf, high=np.inf, shape=(size,), dtype=np.float32)
     low = np.tile(np.array([-POSITION_BOUND, -POSITION_BOUND, -1.0, -1.0], dtype=np.float32), size // 4)
     return spaces.Box(low=low, high=-low, dtype=np.float32)
 
@@ -88,6 +92,18 @@ class PushEnv(gym.Env):
     and the angles relative to the robot's heading, so that the turned configurations of a layout
     look alike.
 
+    `edits={"observation": "scene"}` gives what a physics-aware policy sees, in the robot's frame
+    (unbounded `Box(float32)`, 28 values for `friction`, 35 for `mass`; a `pushwork.Policy`'s
+    `observation_names` lists them): the robot's speed and turn rate, the goal (the region's centre
+    and size, or the circle's centre and radius), the band line's normal and the robot's side of
+    it, the slippery and the rough mu, the episode's energy budget (whether there is one, its factor
+    of the scene's least energy, and the budget left over the least energy still needed), then per
+    box its pose, mass, side of the band line, mu under it, distance to the line and how well it
+    fits. The physics-aware policies train on scenes drawn per episode with a budget drawn per
+    episode; play one as trained with `policy.make_env()` (its own config), or at one budget by
+    setting that config's `budget` (`PushEnv(config=cfg, cost="none")`) to `{"kind": "factor", "factor": 1.3}` (1.3 times
+    the scene's least energy), `{"kind": "joules", "joules": 90}` or `{"kind": "none"}`.
+
     ## Rewards
 
     * `friction` (the paper's first equation): +10 on success; -10 on a collision step (the robot
@@ -111,7 +127,9 @@ class PushEnv(gym.Env):
     ## Episode End
 
     * Termination: success (`friction`: the box centre in the goal region; `mass`: exactly one
-      box centre outside the circle), or more than 100 collision steps.
+      box centre outside the circle), more than 100 collision steps, or, with an energy budget,
+      the step whose pushing energy takes the episode above it (reward -100, `info["case"]`
+      "over-budget", `info["over_budget"]` True).
     * Truncation: 400 steps (40 s), the task's `max_steps`.
 
     ## Info
@@ -157,7 +175,7 @@ class PushEnv(gym.Env):
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self._task = task
         self._build(config_json(task, config, edits), cost_name(cost))
-        self.observation_space = observation_space(self._env.observation_size)
+        self.observation_space = observation_space(self._env.observation_size, self.task_config["observation"])
         self.action_space = spaces.Discrete(self._env.action_count)
 
     def _build(self, cfg: str, cost: str) -> None:

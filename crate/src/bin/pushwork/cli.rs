@@ -7,14 +7,14 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use pushwork::eval::{evaluate_file, EnergyBudget, EvalOptions, EvalScenes};
-use pushwork::io::write_atomically;
 use pushwork::io::PolicyFile;
+use pushwork::io::{read_text, write_atomically};
 use pushwork::rl::ppo::BudgetConfig;
 use pushwork::rl::ppo::UpdateStats;
 use pushwork::sim::DriveModel;
 use pushwork::task::CostVariant;
 use pushwork::task::Edits;
-use pushwork::task::{BudgetRule, EnergyKind, ObservationFrame, START_NOISE};
+use pushwork::task::{BudgetRule, EnergyKind, ObservationFrame, TaskConfig, MAX_CONFIG_BYTES, START_NOISE};
 use pushwork::train::{PpoOverrides, Recipe};
 use pushwork::Error;
 
@@ -149,6 +149,14 @@ struct TrainArgs {
     /// by the budget's tightness (default 0).
     #[arg(long, default_value_t = 0.0)]
     energy_shaping: f64,
+    /// Fine-tune this policy file (its weights start the training; train with its --hidden and
+    /// --observation) instead of a fresh policy.
+    #[arg(long)]
+    from: Option<PathBuf>,
+    /// Train on this scene (a task config JSON of the task, e.g. a policy file's
+    /// training.recipe.scene or a page's scene) in place of the task's own starts.
+    #[arg(long)]
+    scene: Option<PathBuf>,
 }
 
 impl TrainArgs {
@@ -210,6 +218,11 @@ impl TrainArgs {
             behind_share: self.behind_share,
             budget_after: self.budget_after,
             energy_shaping: self.energy_shaping,
+            scene: match &self.scene {
+                Some(p) => Some(TaskConfig::from_json(&read_text(p, MAX_CONFIG_BYTES, "scene")?)?),
+                None => None,
+            },
+            from: self.from.as_ref().map(|p| p.display().to_string()),
             threads: self.threads,
         };
         recipe.validate()?;
@@ -437,7 +450,11 @@ fn train_command(args: &TrainArgs, out: &Path, as_json: bool, quiet: bool) -> Re
     let mut csv = String::from(UpdateStats::CSV_HEADER);
     csv.push('\n');
     let mut csv_error = None;
-    let trained = recipe.train(recipe.command(&out.display().to_string()), |s| {
+    let trainer = match &args.from {
+        Some(p) => recipe.trainer_from(&PolicyFile::read(p)?)?,
+        None => recipe.trainer()?,
+    };
+    let trained = recipe.run(trainer, recipe.command(&out.display().to_string()), |s| {
         if s.episodes > 0 {
             succ = s.success_rate;
             if s.success_energy.is_finite() {

@@ -129,6 +129,38 @@ impl<E: Environment> Trainer<E> {
         Self::from_state(envs, state)
     }
 
+    /// Starts this (fresh) training from `policy`'s weights and observation statistics instead of
+    /// a random policy: fine-tuning. The optimiser's moments and the return statistics start
+    /// afresh; the observation statistics carry the policy's with the weight of a long training
+    /// (1e6 samples), so that the normalisation the weights were trained under drifts only slowly.
+    /// Refused after the first update, or for a policy of another architecture.
+    pub fn start_from(&mut self, policy: &Policy) -> Result<(), Error> {
+        policy.validate()?;
+        if self.state.updates > 0 {
+            return Err(Error::invalid(
+                "start_from",
+                "only a training that has not updated yet can start from a policy",
+            ));
+        }
+        let own = &self.state.policy;
+        if own.actor.sizes != policy.actor.sizes || own.critic.sizes != policy.critic.sizes {
+            return Err(Error::invalid(
+                "start_from",
+                format!(
+                    "the policy's layers are {:?}, the training's {:?}: train with the policy's hidden widths",
+                    policy.actor.sizes, own.actor.sizes
+                ),
+            ));
+        }
+        self.state.policy = policy.clone();
+        self.state.obs_rms = RunningMeanStd {
+            mean: policy.obs_mean.iter().map(|&m| f64::from(m)).collect(),
+            var: policy.obs_std.iter().map(|&s| (f64::from(s) * f64::from(s) - 1e-8).max(0.0)).collect(),
+            count: 1e6,
+        };
+        Ok(())
+    }
+
     /// Resumes a saved training over fresh envs.
     pub fn from_state(envs: Vec<E>, state: TrainerState) -> Result<Self, Error> {
         state.config.validate()?;
