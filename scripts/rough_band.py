@@ -4,13 +4,12 @@ its ratio to the first policy's: how differently the lab's default pair routes t
 
     scripts/rough_band.py [--episodes 20] [--seed 31337] POLICY.json POLICY.json...
 
-Runs `pushwork eval --trajectories --json` (target/release/pushwork, or $PUSHWORK_BIN) on each
-policy and measures each segment of the box path whose midpoint lies on the rougher band of the
-policy's own floor (`task_config.floor`), as crate/tests/shipped.rs does.
+Runs `pushwork eval --json` (target/release/pushwork, or $PUSHWORK_BIN) on each policy and takes
+the engine's own measure, the report's `mean_rough_path` (box 0's path on the rougher band, by the
+share of its footprint there, for any band line), as crate/tests/shipped.rs does.
 """
 import argparse
 import json
-import math
 import os
 import pathlib
 import subprocess
@@ -22,20 +21,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 def rough_path(policy, episodes, seed):
     exe = os.environ.get("PUSHWORK_BIN") or str(ROOT / "target" / "release" / "pushwork")
     out = subprocess.run([exe, "eval", "--policy", policy, "--episodes", str(episodes), "--seed", str(seed),
-                          "--trajectories", "--json"], check=True, capture_output=True, text=True).stdout
+                          "--json"], check=True, capture_output=True, text=True).stdout
     report = json.loads(out)
-    with open(policy) as f:
-        floor = json.load(f)["task_config"]["floor"]
-    rough = max(floor["mu_below"], floor["mu_above"])
-
-    def mu(y):
-        return floor["mu_below"] if y < floor["split_y"] else floor["mu_above"]
-
-    total = 0.0
-    for episode in report["runs"]:
-        path = episode["box_paths"][0]
-        total += sum(math.dist(a, b) for a, b in zip(path, path[1:]) if mu((a[1] + b[1]) / 2) == rough)
-    return total / len(report["runs"]), report
+    return report["mean_rough_path"], report
 
 
 def main(argv=None):

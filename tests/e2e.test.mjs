@@ -313,7 +313,9 @@ test('dead end: evaluation runs in a worker (the page keeps drawing) and honours
     };
     requestAnimationFrame(count);
   });
-  await page.fill('#eval-episodes', '200');
+  // Enough episodes to last seconds (the physics-aware policies' network is larger than the
+  // paper's, so fewer than the 200 of before).
+  await page.fill('#eval-episodes', '60');
   const f0 = await page.evaluate(() => window.frames_);
   await page.click('#evaluate');
   await page.waitForFunction(() => /success/.test(document.getElementById('eval-status').textContent), null, { timeout: 120000 });
@@ -412,15 +414,21 @@ test('dragging the box sets a new start in both panes, kept in the URL', async (
 });
 
 test('the URL carries the scene, and a bad URL says which parameter is wrong', async () => {
-  const page = await open('#task=mass&seed=3&config=2&masses=200,10&drive=servo');
+  const page = await open('#task=mass&seed=3&config=2&masses=80,10&drive=servo');
   const scene = await lab(page, () => window.pushworkLab.lab.scene);
   assert.equal(scene.task, 'mass');
   assert.equal(scene.seed, 3);
   assert.equal(scene.configuration, 2);
-  assert.deepEqual(scene.edits.masses, [200, 10]);
+  assert.deepEqual(scene.edits.masses, [80, 10]);
   assert.equal(scene.edits.drive, 'servo');
   assert.equal(await page.$eval('#configuration', (e) => e.value), '2');
   assert.equal(await errorText(page), '');
+  // Masses beyond those the default (physics-aware) policy was trained on: the link says so and
+  // shows the task's own scene.
+  const heavy = await open('#task=mass&masses=200,10');
+  assert.match(await errorText(heavy), /outside those the physics-aware policy was trained on/);
+  assert.equal(await lab(heavy, () => window.pushworkLab.lab.scene.edits.masses), undefined);
+  await heavy.close();
   const bad = await open('#task=nope&seed=-1&muBelow=abc');
   const text = await errorText(bad);
   assert.match(text, /task/);
@@ -515,7 +523,7 @@ const toPx = (m, x, y) => [(x - m.x0) * m.scale, (m.y0 - y) * m.scale];
 test('the notes describe the scene on screen, or say that they describe the default scene', async () => {
   const page = await open('#task=mass-near');
   const note = () => page.textContent('#task-note');
-  assert.match(await note(), /50 kg box is right ahead/);
+  assert.match(await note(), /50 kg box is ahead/);
   assert.doesNotMatch(await note(), /default scene/);
   // The masses swapped: the 50 kg box now stands to the side.
   const top = () => page.$eval('#canvas-a', (c) => c.getBoundingClientRect().top + window.scrollY);
@@ -854,5 +862,48 @@ test('desktop 1280x800: labels apart in every scene, and the controls stay insid
       .map(([id]) => `${f.querySelector('legend').textContent}: ${id}`);
   }));
   assert.deepEqual(spill, []);
+  await page.close();
+});
+
+test('the budget knob: each pane of a physics-aware policy shows its budget in joules, and moving it replays at the new budget', async () => {
+  const page = await open();
+  const budgets = () => lab(page, () => window.pushworkLab.lab.panes.map((p) => ({ rule: p.budget, joules: p.env.budget() ?? null, least: p.env.leastEnergy() })));
+  const before = await budgets();
+  assert.ok(await page.isVisible('#budget-a') && await page.isVisible('#budget-b'));
+  const [a, b] = before;
+  assert.notEqual(a.rule, 'none');
+  assert.ok(Math.abs(a.joules - parseFloat(a.rule) * a.least) < 1e-6 * a.least, JSON.stringify(a));
+  assert.equal(b.joules, null);
+  assert.match(await page.textContent('#budget-value-a'), new RegExp(`${a.joules.toFixed(0)} J`));
+  assert.match(await page.textContent('#meter-a'), new RegExp(`of a ${a.joules.toFixed(0)} J budget`));
+  // Play a little, then move the right pane's knob to a budget: both panes restart at step 0, the
+  // right now with a budget, and playback goes on.
+  await page.click('#play');
+  await page.waitForFunction(() => window.pushworkLab.lab.t >= 3, null, { timeout: 10000 });
+  await page.$eval('#budget-b', (el) => { el.value = '1'; el.dispatchEvent(new Event('input')); });
+  const after = await budgets();
+  assert.ok(after[1].joules > 0 && after[1].rule !== 'none', JSON.stringify(after[1]));
+  assert.equal(await lab(page, () => window.pushworkLab.playback.playing), true);
+  assert.match(await page.textContent('#budget-value-b'), /J/);
+  assert.match(await page.evaluate(() => location.hash), /budgetB=/);
+  await page.click('#play');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('a scene outside the physics-aware policy\'s training is refused, saying why, and the lab plays on', async () => {
+  const page = await open();
+  await page.fill('#mu-above', '4');
+  await page.click('#apply');
+  assert.match(await errorText(page), /outside those the physics-aware policy was trained on.*mu_above/s);
+  assert.deepEqual(await lab(page, () => window.pushworkLab.lab.panes.map((p) => p.env.config().floor.muAbove)), [0.8, 0.8]);
+  // Inside the range it plays the edited scene: bands swapped.
+  await page.fill('#mu-below', '0.8');
+  await page.fill('#mu-above', '0.2');
+  await page.click('#apply');
+  assert.deepEqual(await lab(page, () => window.pushworkLab.lab.panes.map((p) => p.env.config().floor.muBelow)), [0.8, 0.8]);
+  await page.click('#step');
+  assert.equal(await t(page), 1);
+  assert.deepEqual(page.errors, []);
   await page.close();
 });

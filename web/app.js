@@ -64,7 +64,6 @@ async function main() {
   // was playing: the same policy, another point of its time-energy frontier.
   for (const v of views) {
     v.onBudget = (rule) => {
-      const was = playback.playing;
       const before = v.pane.budget;
       v.pane.budget = rule;
       try {
@@ -73,7 +72,8 @@ async function main() {
         v.pane.budget = before;
         throw e;
       }
-      if (was) playback.toggle();
+      // Replayed from its start at the new budget, playing (a knob is for watching it change).
+      if (!playback.playing) playback.toggle();
     };
   }
   const dragging = new Dragging(stage, playback, views);
@@ -97,6 +97,11 @@ async function main() {
   const scene = new SceneControls(stage, policies, views, {
     task: $('task'), note: $('task-note'), seed: $('seed'), configLabel: $('config-label'), configuration: $('configuration'),
     clearDrag: $('clear-drag'), copyLink: $('copy-link'), linkStatus: $('link-status'),
+  });
+  // A refused policy or budget outlives no change that builds a new scene (Task defaults,
+  // another task); a refused drag is cleared by the next drag, Undo dragging or another task.
+  stage.on('rebuilt', () => {
+    for (const source of ['policy', 'budget', 'scene', 'task']) errors.clear(source);
   });
   const legend = new Legend($('legend'));
   stage.on('render', () => {

@@ -11,7 +11,7 @@ export const KEYBOARD = 'keyboard';
  * which tasks exist is the engine's `constants().tasks`). */
 export const TASK_LABELS = {
   friction: 'Variable friction (the paper\u2019s scene)',
-  'mass-near': 'Variable mass: heavy box ahead, light box behind',
+  'mass-near': 'Variable mass: heavy box ahead, light box to the side',
   mass: 'Variable mass: the paper\u2019s eight layouts',
 };
 /** The largest seed the lab takes (its evaluations use seed + 1000, training seed + 1). */
@@ -323,7 +323,9 @@ export class Lab {
       return null;
     } catch (e) {
       const why = String((e && e.message) || e);
-      return `this scene is outside those the physics-aware policy was trained on (${why}); undo the change or choose another policy in both panes`;
+      const where = this.panes.filter((p) => this.entryOf(p)?.aware).length > 1 ? 'both panes' : `the ${i ? 'right' : 'left'} pane`;
+      const what = why.replace(/^invalid config: /, '');
+      return `this scene is outside those the physics-aware policy was trained on (${what}); undo the change, or play a policy of the paper's scene in ${where}`;
     }
   }
 

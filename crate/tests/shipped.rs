@@ -10,7 +10,6 @@ use std::collections::BTreeMap;
 
 use pushwork::eval::{evaluate, EvalOptions, EvalReport, EvalScenes};
 use pushwork::io::PolicyFile;
-use pushwork::math::DVec2;
 use pushwork::task::{
     named_scene, scene_names, BudgetRule, Edits, ObservationFrame, SceneDistribution, TaskConfig,
 };
@@ -124,27 +123,6 @@ fn every_shipped_policy_is_made_by_the_script_and_listed_in_the_index() {
     }
 }
 
-/// Metres of the box's path on the rougher band.
-fn rough_path(task: &pushwork::task::TaskConfig, path: &[[f32; 2]]) -> f64 {
-    let rough = task.floor.mu_above.max(task.floor.mu_below);
-    path.windows(2)
-        .map(|w| {
-            let (a, b) =
-                (DVec2::new(w[0][0] as f64, w[0][1] as f64), DVec2::new(w[1][0] as f64, w[1][1] as f64));
-            if task.floor.mu_at((a + b) * 0.5) == rough {
-                (b - a).length()
-            } else {
-                0.0
-            }
-        })
-        .sum()
-}
-
-fn mean_rough_path(file: &PolicyFile, r: &EvalReport) -> f64 {
-    let task = file.task_config.as_ref().unwrap();
-    r.runs.iter().map(|e| rough_path(task, &e.box_paths[0])).sum::<f64>() / r.runs.len() as f64
-}
-
 #[test]
 fn friction_default_pair_differs_the_budget_policy_keeps_off_the_rough_band_and_spends_less() {
     let (a, b) = (load("friction-budget-90"), load("friction-none"));
@@ -155,9 +133,10 @@ fn friction_default_pair_differs_the_budget_policy_keeps_off_the_rough_band_and_
         ra.success_rate,
         rb.success_rate
     );
-    let (pa, pb) = (mean_rough_path(&a, &ra), mean_rough_path(&b, &rb));
-    // Measured over 20 episodes at evaluation seeds 7, 999, 4242 and 31337: 1.28x to 1.77x
-    // (docs/results.md); the lab's default scene shows 1.5x or more (tests/e2e.test.mjs).
+    // The engine's measure (EvalReport::mean_rough_path, by the footprint's share on the rough
+    // band). Measured here, over these 20 episodes: 0.556 m against 0.732 m, 1.32x; the threshold leaves room
+    // for another platform's last bits, not for another behaviour.
+    let (pa, pb) = (ra.mean_rough_path, rb.mean_rough_path);
     assert!(pb >= 1.2 * pa, "rough-band box path: budget {pa:.2} m, no cost {pb:.2} m");
     assert!(
         ra.mean_energy <= 0.95 * rb.mean_energy,

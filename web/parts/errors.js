@@ -15,6 +15,10 @@ export class Errors {
     this.log.push(text);
     this.messages.set(source, { text, detail: String(detail || '') });
     this.render();
+    // A message above the fold of a long page (the physics panel is far below it) is brought
+    // into view, so that a refused change never looks like one that did nothing.
+    const r = this.box.getBoundingClientRect();
+    if (r.bottom < 0 || r.top > window.innerHeight) this.box.scrollIntoView({ block: 'nearest' });
   }
 
   clear(source) {

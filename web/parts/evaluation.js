@@ -58,6 +58,8 @@ function evalOptions(lab, i, o) {
   return o;
 }
 
+const STALE = 'Before the last change of scene, policy or budget: ';
+
 /** The "Evaluate" panel. */
 export class EvaluationPanel {
   constructor(stage, evaluator, views, els) {
@@ -70,6 +72,11 @@ export class EvaluationPanel {
       if (this.episodes() !== null) stage.errors.clear('episodes');
     });
     barChart(els.chart, [], [], { xLabel: 'press "Evaluate both policies"', yLabel: 'episodes', title: 'Evaluation' });
+    // A report describes the scene, policies and budgets it ran on: once any changes, it says so.
+    stage.on('rebuilt', () => {
+      const text = els.status.textContent;
+      if (text && !text.startsWith('Evaluating') && !text.startsWith(STALE)) els.status.textContent = STALE + text;
+    });
   }
 
   /** The episodes asked for, or null if that is not a whole number from 1 to 200. */
@@ -102,6 +109,7 @@ export class EvaluationPanel {
   }
 
   show({ panes, reports, cfg, seconds }) {
+    const { lab } = this.stage;
     const lines = reports.map((r, k) => {
       const { i, entry } = panes[k];
       const side = this.views[i].side.toUpperCase();

@@ -51,7 +51,9 @@ export class PaneView {
   /** Shows the knob for a physics-aware policy, at the pane's budget, with its joules. */
   renderBudget(entry) {
     const show = Boolean(entry && entry.aware);
-    this.el.budgetLabel.hidden = !show;
+    // Hidden but kept in the layout, so that both panes' canvases start at the same height.
+    this.el.budgetLabel.style.visibility = show ? '' : 'hidden';
+    this.el.budget.disabled = !show;
     if (!show) return;
     const rule = this.pane.budget;
     const k = KNOB.indexOf(rule);
@@ -59,8 +61,8 @@ export class PaneView {
     const joules = this.pane.env.budget();
     const least = this.pane.env.leastEnergy();
     const text = joules === undefined || joules === null
-      ? `none (least energy of this scene: ${fmt(least, 0)} J)`
-      : `${rule.replace('x', '\u00d7')} the least energy = ${joules.toFixed(0)} J`;
+      ? `none (least: ${fmt(least, 0)} J)`
+      : `${rule.replace('x', '\u00d7')} least = ${joules.toFixed(0)} J`;
     this.el.budgetValue.textContent = text;
     this.el.budget.setAttribute('aria-valuetext', `${budgetPhrase(rule)}: ${text}`);
   }

@@ -1,6 +1,7 @@
 // The two charts of the episode on screen: the energy of each step, and the episode's energy so
 // far against each pane's budget. One series per pane, told apart by colour, dash and marker.
 import { lineChart } from '../charts.js';
+import { paneBudget } from './panes.js';
 
 export class EpisodePlots {
   constructor(stage, views, els) {
@@ -26,8 +27,8 @@ export class EpisodePlots {
     });
     const refs = this.views
       .map((v) => {
-        const e = lab.entryOf(v.pane);
-        return e && e.budget ? { y: e.budget.joules, label: `${v.side.toUpperCase()} budget ${e.budget.joules} J`, color: v.accent } : null;
+        const b = paneBudget(v.pane, lab.entryOf(v.pane));
+        return b !== null ? { y: b, label: `${v.side.toUpperCase()} budget ${b.toFixed(0)} J`, color: v.accent } : null;
       })
       .filter(Boolean);
     lineChart(this.el.energy, this.series((p) => {

@@ -51,9 +51,20 @@ export class Policies {
 
   /** Plays policy `id` (or the keyboard) in pane `i`, from a new start. */
   play(i, id) {
-    this.stage.lab.panes[i].policyId = id;
+    const pane = this.stage.lab.panes[i];
+    const before = pane.policyId;
+    pane.policyId = id;
+    try {
+      this.stage.rebuild();
+    } catch (e) {
+      // Refused (a physics-aware policy in a scene it was not trained on): the pane keeps its
+      // policy, and its select says so.
+      pane.policyId = before;
+      this.refresh();
+      throw e;
+    }
     this.refresh();
-    this.stage.rebuild();
+    this.stage.errors.clear('policy');
   }
 
   exportLeft() {

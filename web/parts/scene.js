@@ -24,6 +24,7 @@ export class SceneControls {
       stage.rebuild();
     }));
     els.clearDrag.addEventListener('click', guard('scene', () => {
+      stage.errors.clear('drag');
       stage.lab.scene.placement = null;
       stage.lab.scene.goal = null;
       stage.rebuild();
@@ -113,6 +114,7 @@ export class SceneControls {
     const prev = lab.scene;
     for (const v of this.views) v.choice[prev.task] = v.pane.policyId;
     lab.scene = { ...defaultScene(task), seed: prev.seed };
+    this.stage.errors.clear('drag');
     this.views.forEach((v, i) => {
       const wanted = policies ? policies[i] : undefined;
       v.pane.policyId = wanted !== undefined && (wanted === KEYBOARD || this.stage.catalogue.get(wanted)?.tasks.includes(task))

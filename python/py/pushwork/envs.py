@@ -15,6 +15,10 @@ from ._common import action_index, config_json, cost_name, error
 
 #: Position bound of the observation space (m): the room is 7 x 5.5 m, so poses in any frame fit.
 POSITION_BOUND = 16.0
+#: The largest magnitude of a scene observation's components: a box's mass may be up to 1000 kg
+# (the engine's MASS_LIMITS); positions are within POSITION_BOUND, mu within 10, the budget's
+# ratios within [0, 4].
+SCENE_BOUND = 1000.0
 
 #: Keys `reset(options=...)` accepts.
 RESET_OPTIONS = ("task", "config", "edits", "cost", "configuration")
@@ -22,10 +26,10 @@ RESET_OPTIONS = ("task", "config", "edits", "cost", "configuration")
 
 def observation_space(size: int, frame: str = "world") -> spaces.Box:
     """The observation space of `size` values (see `PushEnv`, "Observation Space"): poses within
-    their bounds, or, for the scene observation (`frame` "scene"), values without fixed bounds
-    (masses, mu, energies)."""
+    their bounds, or, for the scene observation (`frame` "scene"), every value within
+    +-`SCENE_BOUND` (masses, mu, distances and the budget's ratios)."""
     if frame == "scene":
-        return spaces.Box(low=-np.inf, high=np.inf, shape=(size,), dtype=np.float32)
+        return spaces.Box(low=-SCENE_BOUND, high=SCENE_BOUND, shape=(size,), dtype=np.float32)
     low = np.tile(np.array([-POSITION_BOUND, -POSITION_BOUND, -1.0, -1.0], dtype=np.float32), size // 4)
     return spaces.Box(low=low, high=-low, dtype=np.float32)
 
@@ -93,11 +97,12 @@ class PushEnv(gym.Env):
     look alike.
 
     `edits={"observation": "scene"}` gives what a physics-aware policy sees, in the robot's frame
-    (unbounded `Box(float32)`, 28 values for `friction`, 35 for `mass`; a `pushwork.Policy`'s
+    (`Box(float32)` within +-`SCENE_BOUND`, 28 values for `friction`, 35 for `mass`; a `pushwork.Policy`'s
     `observation_names` lists them): the robot's speed and turn rate, the goal (the region's centre
     and size, or the circle's centre and radius), the band line's normal and the robot's side of
     it, the slippery and the rough mu, the episode's energy budget (whether there is one, its factor
-    of the scene's least energy, and the budget left over the least energy still needed), then per
+    of the scene's least energy, and the budget left over the least energy still needed, both
+    clipped to [0, 4]), then per
     box its pose, mass, side of the band line, mu under it, distance to the line and how well it
     fits. The physics-aware policies train on scenes drawn per episode with a budget drawn per
     episode; play one as trained with `policy.make_env()` (its own config), or at one budget by

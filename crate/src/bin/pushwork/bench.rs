@@ -10,7 +10,7 @@ use pushwork::env::Env;
 use pushwork::math::SeededRng;
 use pushwork::rl::ppo::{PpoConfig, Trainer};
 use pushwork::sim::{Action, BareWorld};
-use pushwork::task::{CostVariant, TaskConfig};
+use pushwork::task::{CostVariant, SceneDistribution, TaskConfig};
 
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use serde_json::json;
@@ -104,28 +104,44 @@ fn time_bare(task: &str, steps: usize, seed: u64) -> Result<(f64, f64), pushwork
     Ok((t.elapsed().as_secs_f64(), allocs as f64 / plain as f64))
 }
 
-/// Drives a task with random actions and resets, checking every step; returns the violations.
-fn soak(task: &str, steps: usize, seed: u64) -> Result<(u64, u64), pushwork::Error> {
-    let mut env = Env::named(task, CostVariant::PushingRunning)?;
-    let room = env.config().room;
+/// Drives a task with random actions and resets, checking every step (finite values, energies at
+/// least 0, every body inside the room) and every episode (its energy closes: the steps' pushing
+/// energies add up to the episode's); `drawn`: every episode in a scene drawn from the task's
+/// distribution. Returns the violations and the episodes.
+fn soak(task: &str, steps: usize, seed: u64, drawn: bool) -> Result<(u64, u64), pushwork::Error> {
+    let mut cfg = TaskConfig::named(task)?;
+    if drawn {
+        cfg.layout = pushwork::task::Layout::Drawn { scenes: SceneDistribution::for_task(&cfg) };
+    }
+    let mut env = Env::new(cfg, CostVariant::PushingRunning)?;
     let mut rng = SeededRng::seed_from_u64(seed);
     env.reset(seed)?;
-    let (mut bad, mut episodes) = (0u64, 0u64);
+    let (mut bad, mut episodes, mut energy) = (0u64, 0u64, 0.0f64);
     for _ in 0..steps {
         let s = env.step((rng.next_u64() % 4) as i64)?;
         let i = s.info;
+        energy += i.pushing_energy;
         let finite = s.obs.iter().all(|x| x.is_finite()) && s.reward.is_finite() && s.cost.is_finite();
         let energies = [i.pushing_energy, i.exact_work, i.robot_energy];
         let energy_ok = energies.iter().all(|e| e.is_finite() && *e >= 0.0);
-        let inside = (0..s.obs.len() / 4).all(|k| {
-            let (x, y) = (s.obs[4 * k] as f64, s.obs[4 * k + 1] as f64);
-            x > room.x_min && x < room.x_max && y > room.y_min && y < room.y_max
+        let done = s.terminated || s.truncated;
+        let room = env.config().room;
+        let inside = env.world().is_some_and(|w| {
+            let within = |p: pushwork::math::DVec2| {
+                p.x > room.x_min && p.x < room.x_max && p.y > room.y_min && p.y < room.y_max
+            };
+            within(w.robot_pose().0) && (0..w.box_count()).all(|k| within(w.box_pose(k).0))
         });
         if !(finite && energy_ok && inside) {
             bad += 1;
         }
-        if s.terminated || s.truncated {
+        if done {
+            let total = env.recorder().summary.pushing_energy;
+            if (total - energy).abs() > 1e-9 * total.max(1.0) {
+                bad += 1;
+            }
             episodes += 1;
+            energy = 0.0;
             env.reset(seed.wrapping_add(episodes))?;
         }
     }
@@ -246,8 +262,11 @@ pub fn bench(
         let steps_per_second = 1.0 / secs;
         worst = worst.max(overhead);
         let soak_start = Instant::now();
-        let (violations, episodes) = soak(t, soak_steps, seed + 100)?;
+        let (violations, episodes) = soak(t, soak_steps, seed + 100, false)?;
         let soak_secs = soak_start.elapsed().as_secs_f64();
+        let drawn_start = Instant::now();
+        let (drawn_violations, drawn_episodes) = soak(t, soak_steps, seed + 200, true)?;
+        let drawn_secs = drawn_start.elapsed().as_secs_f64();
         let entry = json!({
             "env_steps_per_second": steps_per_second,
             "rounds": ROUNDS,
@@ -259,6 +278,7 @@ pub fn bench(
             "allocations_per_step": allocs as f64 / plain.max(1) as f64,
             "bare_rapier_allocations_per_step": bare_allocs,
             "soak": { "steps": soak_steps, "episodes": episodes, "violations": violations, "seconds": soak_secs },
+            "soak_drawn_scenes": { "steps": soak_steps, "episodes": drawn_episodes, "violations": drawn_violations, "seconds": drawn_secs },
         });
         if !as_json {
             println!(
@@ -272,6 +292,9 @@ pub fn bench(
                 bare_allocs
             );
             println!("{t:>8}: soak {soak_steps} steps, {episodes} episodes, {violations} violations, {soak_secs:.1} s");
+            println!(
+                "{t:>8}: soak over drawn scenes {soak_steps} steps, {drawn_episodes} episodes, {drawn_violations} violations, {drawn_secs:.1} s"
+            );
         }
         report.insert(t.to_string(), entry);
     }
