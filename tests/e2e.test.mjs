@@ -124,7 +124,7 @@ test('the default friction side-by-side differs: the no-cost box paths cross mor
   assert.ok(f.a.success >= 0.8, `the budget policy succeeds in ${f.a.success} of the sampled episodes`);
   assert.ok(f.b.rough >= 1.5 * f.a.rough, `rough-band path: A ${f.a.rough.toFixed(2)} m, B ${f.b.rough.toFixed(2)} m`);
   const labels = await page.$$eval('#policy-a, #policy-b', (ss) => ss.map((s) => s.selectedOptions[0].textContent));
-  assert.match(labels[0], /budget/);
+  assert.match(labels[0], /PPO-Lagrangian/);
   assert.match(labels[1], /no physical cost/);
   // The paper's variant is one click away.
   const options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
@@ -324,8 +324,9 @@ test('dead end: evaluation runs in a worker (the page keeps drawing) and honours
   assert.ok(f1 - f0 >= 5 * seconds, `${f1 - f0} frames drawn during a ${seconds} s evaluation`);
   const energy = async () => Number((await page.textContent('#eval-status')).match(/B \(.*?\): success [\d.]+, ([\d.]+) J/)[1]);
   const e0 = await energy();
+  // Both bands nearly slippery (two bands still, so that alpha and its histogram exist).
   await page.fill('#mu-below', '0.2');
-  await page.fill('#mu-above', '0.2');
+  await page.fill('#mu-above', '0.3');
   await page.click('#apply');
   await page.fill('#eval-episodes', '30');
   await page.click('#evaluate');
@@ -337,7 +338,8 @@ test('dead end: evaluation runs in a worker (the page keeps drawing) and honours
 });
 
 test('an evaluation with no successes says so, never NaN', async () => {
-  const page = await open('#task=mass-near&masses=1000,1000');
+  // 1000 kg boxes: beyond the physics-aware policy's scenes, so two policies of the paper's scene.
+  const page = await open('#task=mass-near&masses=1000,1000&a=mass-near-budget-60&b=mass-near-none');
   await page.fill('#eval-episodes', '4');
   await page.click('#evaluate');
   await page.waitForFunction(() => /success/.test(document.getElementById('eval-status').textContent), null, { timeout: 120000 });
@@ -866,7 +868,7 @@ test('desktop 1280x800: labels apart in every scene, and the controls stay insid
 });
 
 test('the budget knob: each pane of a physics-aware policy shows its budget in joules, and moving it replays at the new budget', async () => {
-  const page = await open();
+  const page = await open('#task=mass');
   const budgets = () => lab(page, () => window.pushworkLab.lab.panes.map((p) => ({ rule: p.budget, joules: p.env.budget() ?? null, least: p.env.leastEnergy() })));
   const before = await budgets();
   assert.ok(await page.isVisible('#budget-a') && await page.isVisible('#budget-b'));
@@ -892,16 +894,16 @@ test('the budget knob: each pane of a physics-aware policy shows its budget in j
 });
 
 test('a scene outside the physics-aware policy\'s training is refused, saying why, and the lab plays on', async () => {
-  const page = await open();
-  await page.fill('#mu-above', '4');
+  const page = await open('#task=mass');
+  await page.fill('#masses', '200, 10');
   await page.click('#apply');
-  assert.match(await errorText(page), /outside those the physics-aware policy was trained on.*mu_above/s);
-  assert.deepEqual(await lab(page, () => window.pushworkLab.lab.panes.map((p) => p.env.config().floor.muAbove)), [0.8, 0.8]);
-  // Inside the range it plays the edited scene: bands swapped.
-  await page.fill('#mu-below', '0.8');
-  await page.fill('#mu-above', '0.2');
+  assert.match(await errorText(page), /outside those the physics-aware policy was trained on.*mass/s);
+  assert.deepEqual(await lab(page, () => window.pushworkLab.lab.panes.map((p) => p.env.config().boxes.map((b) => b.mass))), [[10, 50], [10, 50]]);
+  // Inside the range it plays the edited scene: the masses swapped.
+  await page.fill('#masses', '50, 10');
   await page.click('#apply');
-  assert.deepEqual(await lab(page, () => window.pushworkLab.lab.panes.map((p) => p.env.config().floor.muBelow)), [0.8, 0.8]);
+  assert.deepEqual(await lab(page, () => window.pushworkLab.lab.panes[0].env.config().boxes.map((b) => b.mass)), [50, 10]);
+  assert.equal(await errorText(page), '');
   await page.click('#step');
   assert.equal(await t(page), 1);
   assert.deepEqual(page.errors, []);

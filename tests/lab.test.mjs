@@ -260,13 +260,11 @@ test('a physics-aware policy is listed in every task of its distribution and pla
       assert.equal(lab.outsideProblem(lab.panes.map((p) => p.env), lab.config()), null);
     }
   }
-  const f = newLab(['friction-aware', 'friction-none']);
-  f.rebuild();
-  assert.deepEqual(f.catalogue.get('friction-aware').tasks, ['friction']);
 });
 
 test("a pane's budget is its episode's: none, or the factor times the scene's least energy", () => {
-  const lab = newLab(['friction-aware', 'friction-aware']);
+  const lab = newLab(['mass-aware', 'mass-aware']);
+  lab.scene = defaultScene('mass-near');
   lab.panes[0].budget = '1.3x';
   lab.panes[1].budget = 'none';
   lab.rebuild();
@@ -288,26 +286,32 @@ test("a pane's budget is its episode's: none, or the factor times the scene's le
 });
 
 test('a scene outside the physics-aware policy\'s distribution is refused, saying what is outside, and changes nothing', () => {
-  const lab = newLab(['friction-aware', 'friction-none']);
+  const lab = newLab(['mass-aware', 'mass-near-none']);
+  lab.scene = defaultScene('mass-near');
   lab.rebuild();
   const f0 = frame(lab);
-  const { room, boxes } = lab.config();
-  // The box 0.1 m from the left wall: inside the room, but closer to a wall than any drawn scene
-  // (whose boxes leave room for the robot behind them).
-  const near = room.xMin + 0.5 * Math.hypot(boxes[0].sizeX, boxes[0].sizeY) + 0.1;
-  const why = lab.drag('box', 0, near, f0[4]);
+  const cfg = lab.config();
+  const light = cfg.boxes.findIndex((b) => b.mass === Math.min(...cfg.boxes.map((x) => x.mass)));
+  const c = cfg.goal.centre || [cfg.robotStart.x, cfg.robotStart.y];
+  // The light box 1.35 m from the circle's centre: inside the circle (1.5 m), but farther out than
+  // any drawn scene puts a box (1.2 m).
+  const why = lab.drag('box', light, c[0], c[1] + 1.35);
   assert.match(why, /outside those the physics-aware policy was trained on/);
-  assert.match(why, /wall|clear|box/);
+  assert.match(why, /boxes\[\d\]/);
   assert.equal(lab.scene.placement, null);
   assert.deepEqual(frame(lab), f0);
-  // mu 3 is a valid edit, but beyond the mu the policy has seen.
-  lab.scene.edits = { muAbove: 3 };
-  assert.throws(() => lab.rebuild(), /mu_above/);
+  // A mass of 200 kg and mu 0.9 are valid edits, but beyond what the policy has seen.
+  for (const [edits, field] of [[{ masses: [200, 10] }, /mass/], [{ muBelow: 0.9, muAbove: 0.9 }, /mu_/]]) {
+    lab.scene.edits = edits;
+    assert.throws(() => lab.rebuild(), field);
+    assert.deepEqual(frame(lab), f0);
+  }
   lab.scene.edits = {};
-  // The same drag with two policies that do not claim the distribution is played.
-  const plain = newLab(['friction-budget-90', 'friction-none']);
+  // The same drag with policies that do not claim the distribution is played.
+  const plain = newLab(['mass-near-budget-60', 'mass-near-none']);
+  plain.scene = defaultScene('mass-near');
   plain.rebuild();
-  assert.equal(plain.drag('box', 0, near, f0[4]), null);
+  assert.equal(plain.drag('box', light, c[0], c[1] + 1.35), null);
 });
 
 test('fixedScene is the start the env plays: rebuilt from it, the env starts where it did', () => {

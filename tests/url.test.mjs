@@ -80,7 +80,7 @@ test('random strings never throw, and each problem names a parameter', () => {
 
 test("the panes' budgets round-trip, and a budget the knob does not offer is named", () => {
   const scene = defaultScene('friction');
-  const r = fromHash(`#${toHash(scene, ['friction-aware', 'friction-aware'], ['1.3x', 'none'])}`, facts);
+  const r = fromHash(`#${toHash(scene, ['mass-aware', 'mass-aware'], ['1.3x', 'none'])}`, facts);
   assert.deepEqual(r.problems, []);
   assert.deepEqual(r.budgets, ['1.3x', 'none']);
   assert.deepEqual(fromHash(`#${toHash(scene, ['a', 'b'])}`, facts).budgets, [null, null]);

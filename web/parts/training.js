@@ -8,7 +8,7 @@ import { editOptions } from '../lab.js';
 
 const FINE_TUNE = 'fine-tune';
 const COSTS = [
-  [FINE_TUNE, 'fine-tune the left physics-aware policy to this scene'],
+  [FINE_TUNE, 'fine-tune the left physics-aware policy to this scene (when it plays one)'],
   ['budget', 'no cost, under an energy budget (constrained PPO)'],
   ['none', 'no physical cost (time only)'],
   ['pushing-running', 'paper: pushing energy, running bounds'],
@@ -34,8 +34,25 @@ export class TrainingPanel {
     els.start.addEventListener('click', guard(() => this.start()));
     els.stop.addEventListener('click', () => this.worker && this.worker.postMessage({ type: 'stop' }));
     els.steps.addEventListener('change', () => this.worker || this.renderChart());
+    els.cost.addEventListener('change', () => {
+      this.chosen = true;
+    });
+    // Fine-tuning is offered, and chosen unless the user chose otherwise, when the left pane
+    // plays a physics-aware policy; otherwise the choice falls back to no cost.
+    stage.on('rebuilt', () => this.offerFineTune());
     this.budgetLabel();
     this.renderChart();
+  }
+
+  offerFineTune() {
+    const lab = this.stage.lab;
+    const entry = lab.entryOf(lab.panes[0]);
+    const can = Boolean(entry && entry.aware);
+    const option = [...this.el.cost.options].find((o) => o.value === FINE_TUNE);
+    option.disabled = !can;
+    if (!can && this.el.cost.value === FINE_TUNE) this.el.cost.value = 'none';
+    else if (can && !this.chosen) this.el.cost.value = FINE_TUNE;
+    this.budgetLabel();
   }
 
   /** What to train: `{ recipe, from }`, `from` the policy file text a fine-tuning starts from. */
