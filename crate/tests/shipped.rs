@@ -1,9 +1,10 @@
 //! The policies shipped in `web/policies/` (made by `scripts/make-policies.sh`) still load, record
-//! the command the script ran, and still behave as the lab and the README say: in each task's
-//! default side-by-side the two policies differ visibly (the friction budget policy keeps the box
-//! off the rough band and spends less; in mass-near the no-cost policy pushes the heavy box, the
-//! budget policy the light one), and the mass policies succeed in every configuration the lab
-//! offers and with the masses swapped. Evaluation seeds here are used by no other test.
+//! the command the script ran, and still behave as the lab and the README say: the paper's
+//! friction pair differs visibly (the budget policy keeps the box off the rough band and spends
+//! less), in mass-near the no-cost policy pushes the heavy box and the budget policies the light
+//! one, the paper's mass policies succeed in every configuration and with the masses swapped, and
+//! the physics-aware mass policy pushes the lighter box wherever the boxes are and spends less at a
+//! budget. Evaluation seeds here are used by no other test.
 #![cfg(not(target_arch = "wasm32"))]
 
 use std::collections::BTreeMap;
