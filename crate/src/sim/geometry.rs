@@ -133,29 +133,20 @@ impl Polygon {
 
     /// Keeps the part with y < line (`below`) or y >= line (Sutherland-Hodgman, one plane).
     pub fn clip_y(&self, line: f64, below: bool) -> Polygon {
-        let inside = |p: DVec2| if below { p.y < line } else { p.y >= line };
-        let mut out = Polygon::default();
-        for i in 0..self.n {
-            let a = self.v[i];
-            let b = self.v[(i + 1) % self.n];
-            let (ia, ib) = (inside(a), inside(b));
-            if ia && out.n < MAX_VERTS {
-                out.v[out.n] = a;
-                out.n += 1;
-            }
-            if ia != ib && out.n < MAX_VERTS {
-                let t = (line - a.y) / (b.y - a.y);
-                out.v[out.n] = DVec2::new(a.x + t * (b.x - a.x), line);
-                out.n += 1;
-            }
-        }
-        out
+        self.clip_axis(1, line, below)
     }
 
     /// Keeps the part with x < line (`below`) or x >= line: [`Polygon::clip_y`] for a vertical
     /// line.
     pub fn clip_x(&self, line: f64, below: bool) -> Polygon {
-        let inside = |p: DVec2| if below { p.x < line } else { p.x >= line };
+        self.clip_axis(0, line, below)
+    }
+
+    /// Keeps the part whose coordinate `axis` (0: x, 1: y) is below `line` (`below`) or at or
+    /// above it.
+    fn clip_axis(&self, axis: usize, line: f64, below: bool) -> Polygon {
+        let other = 1 - axis;
+        let inside = |p: DVec2| if below { p[axis] < line } else { p[axis] >= line };
         let mut out = Polygon::default();
         for i in 0..self.n {
             let a = self.v[i];
@@ -166,8 +157,11 @@ impl Polygon {
                 out.n += 1;
             }
             if ia != ib && out.n < MAX_VERTS {
-                let t = (line - a.x) / (b.x - a.x);
-                out.v[out.n] = DVec2::new(line, a.y + t * (b.y - a.y));
+                let t = (line - a[axis]) / (b[axis] - a[axis]);
+                let mut p = DVec2::ZERO;
+                p[axis] = line;
+                p[other] = a[other] + t * (b[other] - a[other]);
+                out.v[out.n] = p;
                 out.n += 1;
             }
         }
