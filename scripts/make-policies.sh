@@ -24,17 +24,18 @@ declare -A args=(
   [mass-near-none]="--task mass-near --cost none --seed 1 --steps 1000000 --shaping 30 --observation robot"
   [mass-near-pushing-running]="--task mass-near --cost pushing-running --seed 1 --steps 1000000 --shaping 30 --observation robot"
   [mass-near-budget-60]="--task mass-near --cost none --seed 1 --steps 1000000 --shaping 30 --observation robot --budget 60"
-  # The physics-aware mass policy (docs/training.md): any scene of the task's distribution, the
+  # The physics-aware policies (docs/training.md; friction about 2.5 hours on one core): any scene of the task's distribution, the
   # floor, the masses, the goal and the episode's energy budget observed; the budget is drawn per
   # episode (none in 30%, else 1.1 to 3 times the scene's least energy) after the first 30% of
   # training. About 45 minutes on one core.
+  [friction-aware]="--task friction --cost none --seed 1 --steps 24000000 --shaping 10 --start-noise 0 --observation scene --scenes random --budget-rule drawn:0.3:1.1-2.5 --approach-shaping 2 --behind-share 0.3 --budget-after 0.25 --energy-shaping 10 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
   [mass-aware]="--task mass --cost none --seed 1 --steps 14000000 --shaping 30 --start-noise 0 --observation scene --scenes random --budget-rule drawn:0.3:1.1-3 --approach-shaping 5 --behind-share 0.3 --budget-after 0.3 --energy-shaping 10 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
 )
 
 names=("$@")
 if [ ${#names[@]} -eq 0 ]; then
   names=(friction-none friction-pushing-running friction-budget-90 mass-none mass-pushing-running
-         mass-near-none mass-near-pushing-running mass-near-budget-60 mass-aware)
+         mass-near-none mass-near-pushing-running mass-near-budget-60 friction-aware mass-aware)
 fi
 for name in "${names[@]}"; do
   [ -n "${args[$name]:-}" ] || { echo "unknown policy: $name" >&2; exit 2; }

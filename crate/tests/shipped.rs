@@ -264,3 +264,22 @@ fn the_physics_aware_mass_policy_spends_less_under_a_budget_and_keeps_it() {
         free_sum / 8.0
     );
 }
+
+#[test]
+fn the_physics_aware_friction_policy_plays_drawn_scenes_and_spends_less_at_a_budget() {
+    let f = load("friction-aware");
+    // Drawn scenes (any box place and angle, any band line, either band rough, mu 0.05 to 1):
+    // measured over 200 scenes from scene seed 1000, success 0.97 without a budget (205.4 J) and
+    // 0.97 at twice the least energy (161.3 J, within the budget in 0.99).
+    let free = aware(&f, EvalScenes::Random { seed: 7373 }, "none", 60, 11, Edits::default());
+    let held = aware(&f, EvalScenes::Random { seed: 7373 }, "2x", 60, 11, Edits::default());
+    assert!(free.success_rate >= 0.9, "drawn scenes: success {}", free.success_rate);
+    assert!(held.success_rate >= 0.9, "drawn scenes at 2x: success {}", held.success_rate);
+    assert!(held.within_budget >= 0.9, "drawn scenes at 2x: within budget {}", held.within_budget);
+    assert!(
+        held.mean_energy <= 0.9 * free.mean_energy,
+        "drawn scenes: {} J at 2x against {} J without a budget",
+        held.mean_energy,
+        free.mean_energy
+    );
+}

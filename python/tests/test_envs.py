@@ -211,7 +211,7 @@ def test_render_mode_argument_and_bad_mode():
     assert small.render().shape == (48, 64, 3)
 
 
-@pytest.mark.parametrize("name", ["mass-aware"])
+@pytest.mark.parametrize("name", ["friction-aware", "mass-aware"])
 def test_a_physics_aware_policy_plays_its_own_env_and_keeps_to_a_budget_given_in_the_config(name):
     import pathlib
 
