@@ -238,3 +238,47 @@ fn evaluation_draws_scenes_and_measures_each_episode_against_its_own_budget() {
         EvalOptions { edits: pushwork::task::Edits { mu_below: Some(0.3), ..Default::default() }, ..opts };
     assert!(evaluate(&policy, &cfg, CostVariant::None, &bad).is_err());
 }
+
+#[test]
+fn a_recipe_trains_on_its_tasks_named_scenes_beside_the_drawn_ones() {
+    use pushwork::train::paper_scene_names;
+    assert_eq!(paper_scene_names("friction"), vec!["friction".to_string()]);
+    let mass: Vec<String> = (0..8).map(|k| format!("mass-{k}")).collect();
+    assert_eq!(paper_scene_names("mass"), mass, "the mass task's own layouts, not mass-near's");
+    assert!(paper_scene_names("mass-near").iter().all(|n| n.starts_with("mass-near-")));
+    let recipe = Recipe {
+        drawn_scenes: true,
+        observation: Some(ObservationFrame::Scene),
+        named_share: 0.25,
+        named_noise: 0.1,
+        ..Recipe::new("mass", CostVariant::None)
+    };
+    let Layout::Drawn { scenes } = recipe.task_config().unwrap().layout else { panic!("drawn") };
+    assert_eq!((scenes.named, scenes.named_share, scenes.named_noise), (mass, 0.25, 0.1));
+    assert!(recipe.command("p.json").contains("--named-share 0.25 --named-noise 0.1"));
+    // Named scenes are members of drawn scenes only; evaluating over drawn scenes leaves them out.
+    let fixed = Recipe { drawn_scenes: false, ..recipe.clone() };
+    assert!(fixed.validate().unwrap_err().to_string().contains("named_share"));
+    let bad = Recipe { named_share: 1.5, ..recipe };
+    assert!(bad.validate().unwrap_err().to_string().contains("named_share"));
+    let mut cfg = TaskConfig::friction();
+    cfg.observation = ObservationFrame::Scene;
+    let d = SceneDistribution::friction();
+    cfg.layout = Layout::Drawn {
+        scenes: SceneDistribution { named: vec!["friction".into()], named_share: 1.0, ..d.clone() },
+    };
+    let env = Env::new(cfg.clone(), CostVariant::None).unwrap();
+    let policy = Policy::new(env.observation_size(), 4, &[16], &mut SeededRng::seed_from_u64(1));
+    let opts = EvalOptions {
+        episodes: 3,
+        scenes: EvalScenes::Random { seed: 7 },
+        trajectories: true,
+        ..Default::default()
+    };
+    let report = evaluate(&policy, &cfg, CostVariant::None, &opts).unwrap();
+    for (i, run) in report.runs.iter().enumerate() {
+        let scene = run.scene.as_ref().unwrap();
+        assert_eq!(scene.floor, d.draw_seeded(&cfg, 7 + i as u64).unwrap().floor);
+        assert_ne!(scene.floor, TaskConfig::friction().floor);
+    }
+}

@@ -21,7 +21,7 @@ use pushwork::io::PolicyFile;
 use pushwork::rl::ppo::UpdateStats;
 use pushwork::rl::PolicyScratch;
 use pushwork::task::Edits;
-use pushwork::task::{CostVariant, TaskConfig};
+use pushwork::task::{BudgetRule, CostVariant, TaskConfig};
 use pushwork::train::Recipe;
 use pushwork::Error;
 
@@ -90,6 +90,10 @@ pub(crate) fn summary_dict<'py>(py: Python<'py>, s: &EpisodeSummary) -> PyResult
     d.set_item("exact_work", s.exact_work)?;
     d.set_item("robot_energy", s.robot_energy)?;
     d.set_item("alpha", s.alpha)?;
+    d.set_item("rough_path", s.rough_path)?;
+    d.set_item("least_energy", s.least_energy)?;
+    d.set_item("budget", s.budget)?;
+    d.set_item("over_budget", s.over_budget)?;
     d.set_item("pushed_out", s.pushed_out)?;
     d.set_item("heavy_chosen", s.heavy_chosen)?;
     d.set_item("episode_cost", s.episode_cost)?;
@@ -457,6 +461,13 @@ fn apply_edits(config_json: &str, edits_json: &str) -> PyResult<String> {
 }
 
 /// The names of the cost variants.
+/// The energy budget rule `text` names (`none`, `90J`, `1.3x`, `drawn:0.25:1.05-2.5`) as JSON.
+#[pyfunction]
+fn budget_rule_json(text: &str) -> PyResult<String> {
+    let rule = BudgetRule::parse(text).map_err(to_py)?;
+    serde_json::to_string(&rule).map_err(|e| json_err("budget rule", e))
+}
+
 #[pyfunction]
 fn cost_variants() -> Vec<&'static str> {
     CostVariant::ALL.iter().map(|c| c.name()).collect()
@@ -482,6 +493,7 @@ fn _pushwork(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(task_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(apply_edits, m)?)?;
     m.add_function(wrap_pyfunction!(cost_variants, m)?)?;
+    m.add_function(wrap_pyfunction!(budget_rule_json, m)?)?;
     m.add_function(wrap_pyfunction!(default_recipe_json, m)?)?;
     grid::register(m)?;
     Ok(())

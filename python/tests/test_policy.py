@@ -41,14 +41,43 @@ def test_act_and_probabilities():
         assert pol.to_json() == path.read_text().strip() or json.loads(pol.to_json()) == json.loads(path.read_text())
 
 
-def test_evaluate_matches_the_rust_evaluation():
-    path, pol = loadable()[0]
-    rust = pol.evaluate(episodes=6)
-    py = pushwork.evaluate(pol.act, config=pol.task_config, cost=pol.cost or "none", episodes=6)
-    for k in ("episodes", "success_rate", "mean_energy", "mean_exact_work", "mean_return", "mean_steps",
-              "mean_energy_all", "energy_p90", "median_alpha"):
-        a, b = rust[k], py[k]
-        assert (a is None and (b is None or math.isnan(b))) or a == b or (math.isnan(a) and math.isnan(b)), (k, a, b)
+def same(a, b):
+    return (a is None and (b is None or math.isnan(b))) or a == b or (math.isnan(a) and math.isnan(b))
+
+
+KEYS = ("episodes", "success_rate", "mean_energy", "mean_exact_work", "mean_return", "mean_steps",
+        "mean_energy_all", "energy_p90", "median_alpha", "mean_least_energy", "over_budget_rate", "mean_rough_path")
+
+
+@pytest.mark.parametrize("aware", [False, True])
+def test_evaluate_matches_the_rust_evaluation(aware):
+    # A physics-aware policy trains with a budget drawn per episode: both evaluations give every
+    # episode the budget asked for (none by default), not the training's drawn one.
+    every = loadable()
+    mine = [(p, pol) for p, pol in every if (pol.task_config or {}).get("observation") == "scene"]
+    others = [(p, pol) for p, pol in every if (pol.task_config or {}).get("observation") != "scene"]
+    chosen = mine if aware else others[:1]
+    assert chosen, "no shipped policy of this kind"
+    for path, pol in chosen:
+        for budget in ([None, "1.5x", "90J"] if aware else [None]):
+            rust = pol.evaluate(episodes=6, budget=budget)
+            py = pushwork.evaluate(pol.act, config=pol.task_config, cost=pol.cost or "none", episodes=6,
+                                   budget=budget)
+            for k in KEYS + (("within_budget",) if budget else ()):
+                assert same(rust[k], py[k]), (path.name, budget, k, rust[k], py[k])
+            if budget is None:
+                assert rust["over_budget_rate"] == 0 and all(r["summary"]["budget"] is None for r in rust["runs"])
+
+
+def test_evaluate_budget_refusals():
+    _, pol = loadable()[0]
+    for bad, match in [("0.5x", "factor"), ("lots", "not a budget"), ("-3J", "joules")]:
+        with pytest.raises(PushworkError, match=match):
+            pol.evaluate(episodes=1, budget=bad)
+        with pytest.raises(PushworkError, match=match):
+            pushwork.evaluate(pol.act, config=pol.task_config, cost=pol.cost or "none", episodes=1, budget=bad)
+    with pytest.raises(TypeError, match="budget"):
+        pol.evaluate(episodes=1, budget=1.5)
 
 
 def test_bad_policy_input():

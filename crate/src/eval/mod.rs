@@ -40,8 +40,9 @@ pub enum EvalScenes {
     /// The task's own scenes: its starts or configurations (default).
     #[default]
     Task,
-    /// Scenes drawn from the task's distribution (its own if it draws scenes, else the default of
-    /// its kind, [`SceneDistribution::for_task`]): episode i draws with `seed + i`.
+    /// Scenes drawn from the task's distribution (its own if it draws scenes, without its named
+    /// members, else the default of its kind, [`SceneDistribution::for_task`]): episode i draws
+    /// with `seed + i`.
     Random {
         /// The seed of the first episode's scene.
         seed: u64,
@@ -310,7 +311,7 @@ fn episode_scene(task: &TaskConfig, opts: &EvalOptions, i: usize) -> Result<Task
                 ));
             }
             let scenes = match &task.layout {
-                Layout::Drawn { scenes } => scenes.clone(),
+                Layout::Drawn { scenes } => scenes.without_named(),
                 _ => SceneDistribution::for_task(task),
             };
             scenes.draw_seeded(task, seed.wrapping_add(i as u64))?

@@ -146,6 +146,20 @@ pub struct SceneDistribution {
     /// itself common early in training) (default: 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub behind_share: f64,
+    /// Named scenes of the paper's ([`crate::task::named_scene`]) drawn as members of the
+    /// distribution (default: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub named: Vec<String>,
+    /// The share of draws that are one of `named`, picked uniformly, rather than a scene drawn
+    /// field by field (default: 0). Training on the paper's own scenes beside the drawn ones
+    /// keeps a policy sure of the scenes the lab opens with; evaluation over drawn scenes leaves
+    /// them out ([`SceneDistribution::without_named`]).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub named_share: f64,
+    /// The start noise of a named draw: its robot's and boxes' starts moved by up to this many
+    /// metres in x and y and turned by up to this many radians (default: 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub named_noise: f64,
 }
 
 /// Everything that defines a task. Every field is validated by [`TaskConfig::validate`].

@@ -49,6 +49,9 @@ impl SceneDistribution {
             robot_clearance: 0.05,
             goal: GoalDraw::Region { size: Range::new(0.9, 2.4), distance: 1.0 },
             behind_share: 0.0,
+            named: Vec::new(),
+            named_share: 0.0,
+            named_noise: 0.0,
         }
     }
 
@@ -69,6 +72,9 @@ impl SceneDistribution {
                 reach: 1.2,
             },
             behind_share: 0.0,
+            named: Vec::new(),
+            named_share: 0.0,
+            named_noise: 0.0,
         }
     }
 
@@ -91,6 +97,22 @@ impl SceneDistribution {
         check_range("scenes.wall_clearance", self.wall_clearance, 0.0, 5.0)?;
         check_range("scenes.robot_clearance", self.robot_clearance, 0.0, 5.0)?;
         check_range("scenes.behind_share", self.behind_share, 0.0, 1.0)?;
+        check_range("scenes.named_share", self.named_share, 0.0, 1.0)?;
+        check_range("scenes.named_noise", self.named_noise, 0.0, 1.0)?;
+        if self.named_share > 0.0 && self.named.is_empty() {
+            return Err(Error::invalid("scenes.named", "is empty, but named_share asks for named scenes"));
+        }
+        for name in &self.named {
+            let scene = named_scene(name)?;
+            if scene.boxes.len() != task.boxes.len()
+                || std::mem::discriminant(&scene.goal) != std::mem::discriminant(&task.goal)
+            {
+                return Err(Error::invalid(
+                    "scenes.named",
+                    format!("{name} is not a scene of this task (its boxes or its goal differ)"),
+                ));
+            }
+        }
         let room = &task.room;
         let (w, h) = (room.x_max - room.x_min, room.y_max - room.y_min);
         if 2.0 * self.line_margin >= w.min(h) {
@@ -152,6 +174,12 @@ impl SceneDistribution {
     /// and a fixed layout. Errors only if no scene fits after many draws (a distribution too
     /// tight for the room).
     pub fn draw(&self, task: &TaskConfig, rng: &mut SeededRng) -> Result<TaskConfig, Error> {
+        // Draws nothing more when there are no named members, so that their addition left every
+        // other distribution's scenes as they were.
+        if self.named_share > 0.0 && uniform(rng) < self.named_share {
+            let k = ((uniform(rng) * self.named.len() as f64) as usize).min(self.named.len() - 1);
+            return self.named_member(task, &self.named[k]);
+        }
         let mut cfg = task.clone();
         cfg.layout = Layout::Fixed;
         cfg.floor = self.draw_floor(&task.room, rng);
@@ -162,6 +190,27 @@ impl SceneDistribution {
             }
         }
         Err(Error::invalid("scenes", format!("no scene fits in {MAX_DRAWS} draws: widen the distribution")))
+    }
+
+    /// The named scene `name` as a draw of `task`: its room, floor, bodies and goal, observed,
+    /// rewarded and budgeted as `task` is, its starts jittered by `named_noise`.
+    fn named_member(&self, task: &TaskConfig, name: &str) -> Result<TaskConfig, Error> {
+        let scene = named_scene(name)?;
+        let mut cfg = task.clone();
+        cfg.layout = Layout::Fixed;
+        cfg.room = scene.room;
+        cfg.floor = scene.floor;
+        cfg.robot_start = scene.robot_start;
+        cfg.boxes = scene.boxes;
+        cfg.obstacles = scene.obstacles;
+        cfg.goal = scene.goal;
+        cfg.start_noise = self.named_noise;
+        Ok(cfg)
+    }
+
+    /// This distribution without its named members: the scenes drawn field by field.
+    pub fn without_named(&self) -> SceneDistribution {
+        SceneDistribution { named: Vec::new(), named_share: 0.0, named_noise: 0.0, ..self.clone() }
     }
 
     /// A scene drawn from a seed alone.
@@ -557,6 +606,56 @@ mod tests {
         let (task, d) = (TaskConfig::friction(), SceneDistribution::friction());
         assert_eq!(d.draw_seeded(&task, 9).unwrap(), d.draw_seeded(&task, 9).unwrap());
         assert_ne!(d.draw_seeded(&task, 9).unwrap(), d.draw_seeded(&task, 10).unwrap());
+    }
+
+    #[test]
+    fn named_members_are_drawn_in_their_share_and_leave_the_rest_alone() {
+        let task = TaskConfig::friction();
+        let plain = SceneDistribution::friction();
+        let mut d = SceneDistribution { named: vec!["friction".into()], ..plain.clone() };
+        // Named scenes listed but a share of 0 draw exactly what the plain distribution draws.
+        d.validate(&task).unwrap();
+        for seed in 0..20 {
+            assert_eq!(d.draw_seeded(&task, seed).unwrap(), plain.draw_seeded(&task, seed).unwrap());
+        }
+        d.named_share = 0.3;
+        d.named_noise = 0.2;
+        d.validate(&task).unwrap();
+        let paper = TaskConfig::friction();
+        let named = (0..400)
+            .filter(|&seed| {
+                let s = d.draw_seeded(&task, seed).unwrap();
+                let is_paper = s.floor == paper.floor && s.goal == paper.goal && s.boxes == paper.boxes;
+                if is_paper {
+                    assert_eq!(
+                        (s.layout.clone(), s.start_noise, s.robot_start),
+                        (Layout::Fixed, 0.2, paper.robot_start)
+                    );
+                }
+                is_paper
+            })
+            .count();
+        assert!((90..=150).contains(&named), "{named} of 400 draws named, for a share of 0.3");
+        assert_eq!(d.without_named(), plain);
+        type Mutation = Box<dyn Fn(&mut SceneDistribution)>;
+        let cases: Vec<(Mutation, &str)> = vec![
+            (Box::new(|d| d.named = vec!["stairs".into()]), "scene"),
+            (Box::new(|d| d.named = vec!["mass-2".into()]), "scenes.named"),
+            (Box::new(|d| d.named.clear()), "scenes.named"),
+            (Box::new(|d| d.named_share = f64::NAN), "scenes.named_share"),
+            (Box::new(|d| d.named_noise = 2.0), "scenes.named_noise"),
+        ];
+        for (mutate, field) in cases {
+            let mut bad = d.clone();
+            mutate(&mut bad);
+            let e = bad.validate(&task).unwrap_err();
+            assert!(e.to_string().contains(field), "{field}: {e}");
+        }
+        let mass =
+            SceneDistribution { named: vec!["mass-3".into()], named_share: 1.0, ..SceneDistribution::mass() };
+        let s = mass.draw_seeded(&TaskConfig::mass(), 5).unwrap();
+        let three = TaskConfig::mass().only_configuration(3).unwrap();
+        assert_eq!((s.boxes, s.robot_start, s.goal), (three.boxes, three.robot_start, three.goal));
     }
 
     #[test]

@@ -5,4 +5,6 @@ mod checkpoint;
 mod recipe;
 
 pub use self::checkpoint::{Checkpoint, MAX_CHECKPOINT_BYTES};
-pub use self::recipe::{training_shaping, PpoOverrides, Progress, Recipe, Trained, MASS_ENT_COEF};
+pub use self::recipe::{
+    paper_scene_names, training_shaping, PpoOverrides, Progress, Recipe, Trained, MASS_ENT_COEF,
+};

@@ -37,6 +37,16 @@ fn is_episode_cost(task: &str) -> bool {
     TaskConfig::named(task).is_ok_and(|c| c.is_episode_cost())
 }
 
+/// The named scenes of the paper's that are the task's own: `friction` for the friction task,
+/// each start configuration of a mass layout (`mass-0` ...) for it.
+pub fn paper_scene_names(task: &str) -> Vec<String> {
+    let prefix = format!("{task}-");
+    crate::task::scene_names()
+        .into_iter()
+        .filter(|n| n == task || n.strip_prefix(&prefix).is_some_and(|k| k.parse::<usize>().is_ok()))
+        .collect()
+}
+
 /// PPO settings that a recipe may override (unset ones keep the preset's value, or the task's
 /// default where the recipe has one).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -111,6 +121,11 @@ pub struct Recipe {
     pub approach_shaping: f64,
     /// With drawn scenes, the share whose robot starts behind a box (default: 0).
     pub behind_share: f64,
+    /// With drawn scenes, the share of draws that are the task's own named scenes (the paper's,
+    /// [`paper_scene_names`]) (default: 0).
+    pub named_share: f64,
+    /// The start noise of those named draws, m and rad (default: 0).
+    pub named_noise: f64,
     /// Episodes have no budget until this fraction of training, then the budget rule (default: 0).
     pub budget_after: f64,
     /// The weight of the energy shaping of episodes with a budget (default: 0).
@@ -146,6 +161,8 @@ impl Default for Recipe {
             over_budget_reward: None,
             approach_shaping: 0.0,
             behind_share: 0.0,
+            named_share: 0.0,
+            named_noise: 0.0,
             budget_after: 0.0,
             energy_shaping: 0.0,
             scene: None,
@@ -196,6 +213,11 @@ impl Recipe {
         if self.drawn_scenes {
             let mut scenes = SceneDistribution::for_task(&task);
             scenes.behind_share = self.behind_share;
+            if self.named_share > 0.0 {
+                scenes.named = paper_scene_names(&self.task);
+                scenes.named_share = self.named_share;
+                scenes.named_noise = self.named_noise;
+            }
             task.layout = Layout::Drawn { scenes };
         }
         task.approach_shaping = self.approach_shaping;
@@ -257,6 +279,11 @@ impl Recipe {
         if self.behind_share > 0.0 && !self.drawn_scenes {
             return Err(Error::invalid("behind_share", "needs drawn scenes"));
         }
+        check_range("named_share", self.named_share, 0.0, 1.0)?;
+        check_range("named_noise", self.named_noise, 0.0, 1.0)?;
+        if (self.named_share > 0.0 || self.named_noise > 0.0) && !self.drawn_scenes {
+            return Err(Error::invalid("named_share", "needs drawn scenes"));
+        }
         self.task_config()?;
         self.ppo_config()?;
         if self.budget.is_some() && self.cost != CostVariant::None {
@@ -308,6 +335,12 @@ impl Recipe {
         }
         if self.behind_share != 0.0 {
             c += &format!(" --behind-share {}", self.behind_share);
+        }
+        if self.named_share != 0.0 {
+            c += &format!(" --named-share {}", self.named_share);
+        }
+        if self.named_noise != 0.0 {
+            c += &format!(" --named-noise {}", self.named_noise);
         }
         if self.budget_after != 0.0 {
             c += &format!(" --budget-after {}", self.budget_after);

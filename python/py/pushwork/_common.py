@@ -74,6 +74,18 @@ def cost_name(cost: Any) -> str:
     return cost
 
 
+def budget_rule(budget: Any) -> dict:
+    """An episode energy budget rule as its config dict: `None` or "none" (no budget), "90J",
+    "1.3x" (of the scene's least energy), "drawn:0.25:1.05-2.5", or such a dict itself."""
+    if budget is None:
+        budget = "none"
+    if isinstance(budget, str):
+        return json.loads(_pushwork.budget_rule_json(budget))
+    if isinstance(budget, Mapping):
+        return dict(budget)
+    raise TypeError(f"budget must be a string such as \"1.3x\" or \"90J\", or a dict; got {type(budget).__name__}")
+
+
 def task_config(task: str = "friction") -> dict:
     """The full config of a named task (`friction`, `mass`, `mass-near`) as a dict."""
     if not isinstance(task, str):

@@ -209,7 +209,9 @@ class PushEnv(gym.Env):
         return self._env.digest
 
     def summary(self) -> dict:
-        """The episode so far: steps, return, success, energies, alpha(tau), the box pushed out."""
+        """The episode so far: steps, return, success, energies, alpha(tau), the path on the rougher
+        band, the least energy at the start, the budget and whether it was overspent, the box
+        pushed out."""
         return self._env.summary()
 
     def energy_to_go(self) -> float:

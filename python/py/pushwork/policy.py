@@ -12,7 +12,7 @@ from typing import Any, Callable, Optional
 import numpy as np
 
 from . import _pushwork
-from ._common import config_json, cost_name, to_json, error
+from ._common import budget_rule, config_json, cost_name, to_json, error
 
 
 class Policy:
@@ -86,9 +86,12 @@ class Policy:
         return PushEnv(config=cfg, **kwargs)
 
     def evaluate(self, episodes: int = 30, seed: int = 0, start_noise: float = 0.05, edits: Optional[dict] = None,
-                 trajectories: bool = False) -> dict:
-        """`pushwork eval`: greedy episodes on the policy's task; the report as a dict."""
-        opts = {"episodes": episodes, "seed": seed, "start_noise": start_noise, "trajectories": trajectories}
+                 trajectories: bool = False, budget: Any = None) -> dict:
+        """`pushwork eval`: greedy episodes on the policy's task; the report as a dict. `budget` is
+        every episode's energy budget, seen by a physics-aware policy (`--budget-rule`: None or
+        "none", "90J", "1.3x" of the scene's least energy)."""
+        opts = {"episodes": episodes, "seed": seed, "start_noise": start_noise, "trajectories": trajectories,
+                "budget_rule": budget_rule(budget)}
         if edits:
             opts["edits"] = edits
         return json.loads(self._p.evaluate_json(to_json(opts, "eval options")))
@@ -127,17 +130,21 @@ def evaluate(
     seed: int = 0,
     start_noise: float = 0.05,
     edits: Optional[dict] = None,
+    budget: Any = None,
 ) -> dict:
     """`pushwork eval`'s greedy episodes and metrics for any policy `act(obs) -> action` (a
     `pushwork.Policy`, a Stable-Baselines3 model's predict, ...): episode i starts from seed
-    `seed + i` (configuration `i mod count` on a turned layout), start noise 0.05, no shaping.
-    Gives the same numbers as `Policy.evaluate` for a pushwork policy."""
+    `seed + i` (configuration `i mod count` on a turned layout), start noise 0.05, no shaping,
+    every episode with the energy budget `budget` (None: none; "90J", "1.3x" of the scene's least
+    energy), whatever budget rule the config trains with. Gives the same numbers as
+    `Policy.evaluate` for a pushwork policy."""
     from .envs import PushEnv
     if isinstance(episodes, bool) or not isinstance(episodes, int) or not 1 <= episodes <= 100_000:
         raise error("episodes", "invalid config: `episodes` must be 1 to 100000")
     cfg = json.loads(config_json(task, config, edits))
     cfg["start_noise"] = start_noise
     cfg["shaping"] = 0.0
+    cfg["budget"] = budget_rule(budget)
     env = PushEnv(config=cfg, cost=cost_name(cost))
     raw = env.unwrapped._env
     count, turned = raw.configuration_count, raw.is_turned
@@ -172,10 +179,14 @@ def evaluate(
         "mean_return": _mean(r["episode_return"] for r in runs),
         "alpha": alpha,
         "median_alpha": _median(alpha),
+        "mean_rough_path": _mean(r["rough_path"] for r in ok if math.isfinite(r["rough_path"])),
         "heavy_rate": math.nan if region else _mean(float(r["heavy_chosen"] is True) for r in ok),
         "configurations": configs,
         "mean_steps": _mean(r["steps"] for r in runs),
         "mean_energy_all": _mean(r["pushing_energy"] for r in runs),
         "energy_p90": _percentile([r["pushing_energy"] for r in runs], 0.9),
+        "mean_least_energy": _mean(r["least_energy"] for r in runs if math.isfinite(r["least_energy"])),
+        "within_budget": _mean(float(r["pushing_energy"] <= r["budget"]) for r in runs if r["budget"] is not None),
+        "over_budget_rate": _mean(float(r["over_budget"]) for r in runs),
         "runs": runs,
     }

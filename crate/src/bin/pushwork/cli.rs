@@ -142,6 +142,12 @@ struct TrainArgs {
     /// With --scenes random: the share of scenes whose robot starts behind a box (default 0).
     #[arg(long, default_value_t = 0.0)]
     behind_share: f64,
+    /// With --scenes random: the share of scenes that are the task's own (the paper's) (default 0).
+    #[arg(long, default_value_t = 0.0)]
+    named_share: f64,
+    /// The start noise of those scenes, m and rad (default 0).
+    #[arg(long, default_value_t = 0.0)]
+    named_noise: f64,
     /// Episodes have no budget until this fraction of training (default 0).
     #[arg(long, default_value_t = 0.0)]
     budget_after: f64,
@@ -216,6 +222,8 @@ impl TrainArgs {
             over_budget_reward: self.over_budget_reward,
             approach_shaping: self.approach_shaping,
             behind_share: self.behind_share,
+            named_share: self.named_share,
+            named_noise: self.named_noise,
             budget_after: self.budget_after,
             energy_shaping: self.energy_shaping,
             scene: match &self.scene {
