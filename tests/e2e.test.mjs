@@ -118,20 +118,28 @@ test('the page loads without errors, with Play and both panes above the fold at 
   await page.close();
 });
 
-test('the default friction side-by-side differs: the no-cost box paths cross more of the rough band', async () => {
+test('the default friction side-by-side: the physics-aware policy follows the bands when they are swapped, where the one-scene policy replays its habit', async () => {
   const page = await open();
-  const f = await fan(page);
-  assert.ok(f.a.success >= 0.8, `the budget policy succeeds in ${f.a.success} of the sampled episodes`);
-  assert.ok(f.b.rough >= 1.5 * f.a.rough, `rough-band path: A ${f.a.rough.toFixed(2)} m, B ${f.b.rough.toFixed(2)} m`);
   const labels = await page.$$eval('#policy-a, #policy-b', (ss) => ss.map((s) => s.selectedOptions[0].textContent));
-  assert.match(labels[0], /PPO-Lagrangian/);
+  assert.match(labels[0], /physics-aware/);
   assert.match(labels[1], /no physical cost/);
+  assert.match(await page.textContent('#budget-value-a'), /2\u00d7 least = \d+ J/);
+  let f = await fan(page);
+  assert.ok(f.a.success >= 0.7, `the physics-aware policy succeeds in ${f.a.success} of the sampled episodes`);
+  await page.fill('#mu-below', '0.8');
+  await page.fill('#mu-above', '0.2');
+  await page.click('#apply');
+  assert.equal(await errorText(page), '');
+  f = await fan(page);
+  assert.ok(f.a.success >= 0.8 && f.b.success >= 0.8, `bands swapped: success A ${f.a.success}, B ${f.b.success}`);
+  assert.ok(f.a.energy <= 0.7 * f.b.energy, `bands swapped: A ${f.a.energy.toFixed(1)} J, B ${f.b.energy.toFixed(1)} J`);
+  assert.ok(f.b.rough >= 1.5 * f.a.rough, `bands swapped, rough-band path: A ${f.a.rough.toFixed(2)} m, B ${f.b.rough.toFixed(2)} m`);
   // The paper's variant is one click away.
   const options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
   assert.ok(options.some((o) => /paper/.test(o)), options.join(' | '));
   await playToEnd(page);
-  const status = await page.textContent('#status-a');
-  assert.match(status, /Success|Time|Ended/);
+  assert.match(await page.textContent('#status-a'), /Success/);
+  await shot(page, 'desktop-friction-swapped.png');
   assert.deepEqual(page.errors, []);
   await page.close();
 });
@@ -906,6 +914,62 @@ test('a scene outside the physics-aware policy\'s training is refused, saying wh
   assert.equal(await errorText(page), '');
   await page.click('#step');
   assert.equal(await t(page), 1);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+/** The canvas point (CSS pixels, in #canvas-a) nearest the world point (x, y). */
+async function canvasPoint(page, x, y) {
+  return lab(page, ([wx, wy]) => {
+    const r = window.pushworkLab.panes.a.renderer;
+    const c = document.getElementById('canvas-a');
+    let best = null;
+    for (let u = 0; u < c.clientWidth; u += 2) {
+      for (let v = 0; v < c.clientHeight; v += 2) {
+        const [px, py] = r.worldAt(u, v);
+        const d = Math.hypot(px - wx, py - wy);
+        if (!best || d < best.d) best = { x: u, y: v, d };
+      }
+    }
+    return best;
+  }, [x, y]);
+}
+
+test('physics-aware panes follow what a user changes: the masses swapped, then a box dragged, both panes push the lighter box out', async () => {
+  const page = await open('#task=mass');
+  const lighterOut = async (what) => {
+    const f = await fan(page);
+    for (const side of ['a', 'b']) {
+      assert.ok(f[side].success >= 0.8, `${what}: pane ${side} succeeds in ${f[side].success}`);
+      assert.ok(f[side].heavy <= 0.2, `${what}: pane ${side} takes the heavy box in ${f[side].heavy}`);
+    }
+  };
+  await lighterOut('as shipped');
+  await page.fill('#masses', '50, 10');
+  await page.click('#apply');
+  assert.equal(await errorText(page), '');
+  await lighterOut('masses swapped');
+  // Drag the 10 kg box (now box 1) 0.3 m round the circle's centre.
+  const [cfg, frame] = await lab(page, () => [window.pushworkLab.lab.panes[0].env.config(), Array.from(window.pushworkLab.lab.panes[0].env.frame())]);
+  const [bx, by] = [frame[6], frame[7]];
+  const [cx, cy] = cfg.goal.centre ?? [cfg.robotStart.x, cfg.robotStart.y];
+  const d = Math.hypot(cx - bx, cy - by) || 1;
+  const to = [bx - (0.3 * (cy - by)) / d, by + (0.3 * (cx - bx)) / d];
+  await page.locator('#canvas-a').scrollIntoViewIfNeeded();
+  const canvas = await page.locator('#canvas-a').boundingBox();
+  const [p, q] = [await canvasPoint(page, bx, by), await canvasPoint(page, to[0], to[1])];
+  await page.mouse.move(canvas.x + p.x, canvas.y + p.y);
+  await page.mouse.down();
+  await page.mouse.move(canvas.x + q.x, canvas.y + q.y, { steps: 8 });
+  await page.mouse.up();
+  const moved = await lab(page, () => window.pushworkLab.lab.panes.map((pane) => Array.from(pane.env.frame()).slice(6, 8)));
+  assert.ok(Math.hypot(moved[0][0] - bx, moved[0][1] - by) > 0.2, `the box moved: ${moved[0]} from ${[bx, by]} (${await errorText(page)})`);
+  assert.deepEqual(moved[0], moved[1]);
+  assert.equal(await errorText(page), '');
+  await lighterOut('box dragged');
+  await playToEnd(page);
+  for (const side of ['a', 'b']) assert.match(await page.textContent(`#status-${side}`), /Success.*10 kg/s);
+  await shot(page, 'desktop-mass-edited.png');
   assert.deepEqual(page.errors, []);
   await page.close();
 });

@@ -150,16 +150,56 @@ pub struct SceneDistribution {
     /// distribution (default: none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub named: Vec<String>,
-    /// The share of draws that are one of `named`, picked uniformly, rather than a scene drawn
-    /// field by field (default: 0). Training on the paper's own scenes beside the drawn ones
-    /// keeps a policy sure of the scenes the lab opens with; evaluation over drawn scenes leaves
-    /// them out ([`SceneDistribution::without_named`]).
+    /// The share of draws that take one of `named`, picked uniformly, rather than a scene drawn
+    /// field by field (default: 0). Training on the paper's layouts beside the drawn ones keeps a
+    /// policy sure of the scenes the lab opens with; evaluation over drawn scenes leaves them out
+    /// ([`SceneDistribution::without_named`]).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub named_share: f64,
     /// The start noise of a named draw: its robot's and boxes' starts moved by up to this many
     /// metres in x and y and turned by up to this many radians (default: 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub named_noise: f64,
+    /// The floor and masses of a named draw (default: drawn).
+    #[serde(default, skip_serializing_if = "NamedPhysics::is_drawn")]
+    pub named_physics: NamedPhysics,
+}
+
+/// The physics of a named scene drawn as a member of a distribution.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NamedPhysics {
+    /// The floor and masses drawn as any scene's are, the layout the named scene's: trained on
+    /// the paper's own floor alone, a policy learns where its slippery band lies, not to read it
+    /// (measured: with its bands swapped, success at twice the least energy fell from 1.00 to
+    /// 0.10; docs/training.md).
+    #[default]
+    Drawn,
+    /// The named scene's own floor and masses.
+    Own,
+}
+
+impl NamedPhysics {
+    /// `drawn` or `own`.
+    pub fn name(self) -> &'static str {
+        match self {
+            NamedPhysics::Drawn => "drawn",
+            NamedPhysics::Own => "own",
+        }
+    }
+
+    /// Parses [`NamedPhysics::name`].
+    pub fn parse(name: &str) -> Result<Self, Error> {
+        match name {
+            "drawn" => Ok(NamedPhysics::Drawn),
+            "own" => Ok(NamedPhysics::Own),
+            _ => Err(Error::UnknownName { what: "named physics (drawn or own)", name: name.to_string() }),
+        }
+    }
+
+    fn is_drawn(&self) -> bool {
+        *self == NamedPhysics::Drawn
+    }
 }
 
 /// Everything that defines a task. Every field is validated by [`TaskConfig::validate`].

@@ -25,7 +25,7 @@ use crate::error::Error;
 use crate::math::{check_range, uniform, DVec2, Range, SeededRng};
 use crate::sim::{overlaps, Footprint, Pose, Rect, Shape2};
 use crate::sim::{Floor, GRAVITY};
-use crate::task::config::{Goal, GoalDraw, Layout, SceneDistribution, TaskConfig};
+use crate::task::config::{Goal, GoalDraw, Layout, NamedPhysics, SceneDistribution, TaskConfig};
 use crate::task::to_go::least_mu_length;
 
 /// A box is pushable if sliding it on the roughest mu under it takes at most this share of the
@@ -52,6 +52,7 @@ impl SceneDistribution {
             named: Vec::new(),
             named_share: 0.0,
             named_noise: 0.0,
+            named_physics: NamedPhysics::Drawn,
         }
     }
 
@@ -75,6 +76,7 @@ impl SceneDistribution {
             named: Vec::new(),
             named_share: 0.0,
             named_noise: 0.0,
+            named_physics: NamedPhysics::Drawn,
         }
     }
 
@@ -178,7 +180,7 @@ impl SceneDistribution {
         // other distribution's scenes as they were.
         if self.named_share > 0.0 && uniform(rng) < self.named_share {
             let k = ((uniform(rng) * self.named.len() as f64) as usize).min(self.named.len() - 1);
-            return self.named_member(task, &self.named[k]);
+            return self.named_member(task, &self.named[k], rng);
         }
         let mut cfg = task.clone();
         cfg.layout = Layout::Fixed;
@@ -192,9 +194,10 @@ impl SceneDistribution {
         Err(Error::invalid("scenes", format!("no scene fits in {MAX_DRAWS} draws: widen the distribution")))
     }
 
-    /// The named scene `name` as a draw of `task`: its room, floor, bodies and goal, observed,
-    /// rewarded and budgeted as `task` is, its starts jittered by `named_noise`.
-    fn named_member(&self, task: &TaskConfig, name: &str) -> Result<TaskConfig, Error> {
+    /// The named scene `name` as a draw of `task`: its room, bodies, starts and goal, observed,
+    /// rewarded and budgeted as `task` is, its starts jittered by `named_noise`; its floor and
+    /// masses its own or drawn as any scene's are ([`NamedPhysics`]).
+    fn named_member(&self, task: &TaskConfig, name: &str, rng: &mut SeededRng) -> Result<TaskConfig, Error> {
         let scene = named_scene(name)?;
         let mut cfg = task.clone();
         cfg.layout = Layout::Fixed;
@@ -205,12 +208,33 @@ impl SceneDistribution {
         cfg.obstacles = scene.obstacles;
         cfg.goal = scene.goal;
         cfg.start_noise = self.named_noise;
-        Ok(cfg)
+        if self.named_physics == NamedPhysics::Own {
+            return Ok(cfg);
+        }
+        for _ in 0..MAX_DRAWS {
+            cfg.floor = self.draw_floor(&cfg.room, rng);
+            for b in cfg.boxes.iter_mut() {
+                b.mass = self.mass.draw(rng);
+            }
+            if self.check(&cfg).is_ok() {
+                return Ok(cfg);
+            }
+        }
+        Err(Error::invalid(
+            "scenes",
+            format!("no floor and masses fit the scene {name} in {MAX_DRAWS} draws"),
+        ))
     }
 
     /// This distribution without its named members: the scenes drawn field by field.
     pub fn without_named(&self) -> SceneDistribution {
-        SceneDistribution { named: Vec::new(), named_share: 0.0, named_noise: 0.0, ..self.clone() }
+        SceneDistribution {
+            named: Vec::new(),
+            named_share: 0.0,
+            named_noise: 0.0,
+            named_physics: NamedPhysics::Drawn,
+            ..self.clone()
+        }
     }
 
     /// A scene drawn from a seed alone.
@@ -622,20 +646,30 @@ mod tests {
         d.named_noise = 0.2;
         d.validate(&task).unwrap();
         let paper = TaskConfig::friction();
-        let named = (0..400)
-            .filter(|&seed| {
-                let s = d.draw_seeded(&task, seed).unwrap();
-                let is_paper = s.floor == paper.floor && s.goal == paper.goal && s.boxes == paper.boxes;
-                if is_paper {
-                    assert_eq!(
-                        (s.layout.clone(), s.start_noise, s.robot_start),
-                        (Layout::Fixed, 0.2, paper.robot_start)
-                    );
-                }
-                is_paper
-            })
-            .count();
+        let starts =
+            |c: &TaskConfig| (c.goal, c.robot_start, c.boxes.iter().map(|b| b.start).collect::<Vec<_>>());
+        let (mut floors, mut masses) = (vec![], vec![]);
+        for seed in 0..400 {
+            let s = d.draw_seeded(&task, seed).unwrap();
+            d.check(&s).unwrap();
+            if starts(&s) == starts(&paper) {
+                assert_eq!((s.layout.clone(), s.start_noise), (Layout::Fixed, 0.2));
+                floors.push(s.floor);
+                masses.push(s.boxes[0].mass);
+            }
+        }
+        let named = floors.len();
         assert!((90..=150).contains(&named), "{named} of 400 draws named, for a share of 0.3");
+        // The paper's layout with drawn physics: either band the rough one, masses over the range.
+        let below = floors.iter().filter(|f| f.is_banded() && f.mu_below > f.mu_above).count();
+        let above = floors.iter().filter(|f| f.is_banded() && f.mu_below < f.mu_above).count();
+        assert!(below > 20 && above > 20, "{below} {above}");
+        let (lo, hi) = masses.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &m| (a.min(m), b.max(m)));
+        assert!(lo < 7.0 && hi > 18.0, "{lo} {hi}");
+        // Or its own physics.
+        let own = SceneDistribution { named_physics: NamedPhysics::Own, named_share: 1.0, ..d.clone() };
+        let s = own.draw_seeded(&task, 3).unwrap();
+        assert_eq!((s.floor, s.boxes.clone()), (paper.floor, paper.boxes.clone()));
         assert_eq!(d.without_named(), plain);
         type Mutation = Box<dyn Fn(&mut SceneDistribution)>;
         let cases: Vec<(Mutation, &str)> = vec![
@@ -655,7 +689,9 @@ mod tests {
             SceneDistribution { named: vec!["mass-3".into()], named_share: 1.0, ..SceneDistribution::mass() };
         let s = mass.draw_seeded(&TaskConfig::mass(), 5).unwrap();
         let three = TaskConfig::mass().only_configuration(3).unwrap();
-        assert_eq!((s.boxes, s.robot_start, s.goal), (three.boxes, three.robot_start, three.goal));
+        let at = |c: &TaskConfig| c.boxes.iter().map(|b| b.start).collect::<Vec<_>>();
+        assert_eq!((at(&s), s.robot_start, s.goal), (at(&three), three.robot_start, three.goal));
+        mass.check(&s).unwrap();
     }
 
     #[test]

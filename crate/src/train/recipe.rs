@@ -14,7 +14,7 @@ use crate::sim::DriveModel;
 use crate::task::BudgetRule;
 use crate::task::SceneDistribution;
 use crate::task::{CostVariant, EnergyKind};
-use crate::task::{Layout, ObservationFrame, TaskConfig, START_NOISE};
+use crate::task::{Layout, NamedPhysics, ObservationFrame, TaskConfig, START_NOISE};
 
 /// The mass task's default entropy coefficient. Its reward is sparse (0 until success): a 0.01
 /// bonus kept the policy near uniform (entropy 1.19 of 1.39 after 300k steps, greedy success
@@ -126,6 +126,8 @@ pub struct Recipe {
     pub named_share: f64,
     /// The start noise of those named draws, m and rad (default: 0).
     pub named_noise: f64,
+    /// The floor and masses of those named draws (default: drawn).
+    pub named_physics: NamedPhysics,
     /// Episodes have no budget until this fraction of training, then the budget rule (default: 0).
     pub budget_after: f64,
     /// The weight of the energy shaping of episodes with a budget (default: 0).
@@ -163,6 +165,7 @@ impl Default for Recipe {
             behind_share: 0.0,
             named_share: 0.0,
             named_noise: 0.0,
+            named_physics: NamedPhysics::Drawn,
             budget_after: 0.0,
             energy_shaping: 0.0,
             scene: None,
@@ -217,6 +220,7 @@ impl Recipe {
                 scenes.named = paper_scene_names(&self.task);
                 scenes.named_share = self.named_share;
                 scenes.named_noise = self.named_noise;
+                scenes.named_physics = self.named_physics;
             }
             task.layout = Layout::Drawn { scenes };
         }
@@ -341,6 +345,9 @@ impl Recipe {
         }
         if self.named_noise != 0.0 {
             c += &format!(" --named-noise {}", self.named_noise);
+        }
+        if self.named_physics != NamedPhysics::Drawn {
+            c += &format!(" --named-physics {}", self.named_physics.name());
         }
         if self.budget_after != 0.0 {
             c += &format!(" --budget-after {}", self.budget_after);

@@ -14,7 +14,9 @@ use pushwork::rl::ppo::UpdateStats;
 use pushwork::sim::DriveModel;
 use pushwork::task::CostVariant;
 use pushwork::task::Edits;
-use pushwork::task::{BudgetRule, EnergyKind, ObservationFrame, TaskConfig, MAX_CONFIG_BYTES, START_NOISE};
+use pushwork::task::{
+    BudgetRule, EnergyKind, NamedPhysics, ObservationFrame, TaskConfig, MAX_CONFIG_BYTES, START_NOISE,
+};
 use pushwork::train::{PpoOverrides, Recipe};
 use pushwork::Error;
 
@@ -148,6 +150,9 @@ struct TrainArgs {
     /// The start noise of those scenes, m and rad (default 0).
     #[arg(long, default_value_t = 0.0)]
     named_noise: f64,
+    /// The floor and masses of those scenes: drawn, or the scene's own (default drawn).
+    #[arg(long, default_value = "drawn")]
+    named_physics: String,
     /// Episodes have no budget until this fraction of training (default 0).
     #[arg(long, default_value_t = 0.0)]
     budget_after: f64,
@@ -224,6 +229,7 @@ impl TrainArgs {
             behind_share: self.behind_share,
             named_share: self.named_share,
             named_noise: self.named_noise,
+            named_physics: NamedPhysics::parse(&self.named_physics)?,
             budget_after: self.budget_after,
             energy_shaping: self.energy_shaping,
             scene: match &self.scene {
