@@ -100,7 +100,7 @@ fe.reset(0); me.reset(2, 3);
 T.StepResult = [fe.step(0), me.step(0)];
 for (let i = 0; i < 30; i++) { fe.step(0); me.step(0); }
 T.Episode = [fe.episode(), me.episode()];
-T.TaskConfig = [fe.config(), me.config()];
+T.TaskConfig = [fe.config(), me.config(), Env.fromPolicy(loadPolicy('friction-aware')).config()];
 T.Normaliser = [fe.normaliser(), me.normaliser()];
 T.Constants = [constants()];
 const tr = new Trainer({ task: 'friction', steps: 256, budget: 50, ppo: { numEnvs: 2, numSteps: 64, minibatchSize: 64, updateEpochs: 1 } });
@@ -130,7 +130,7 @@ const info: StepInfo = s.info;
 const energy: number = info.pushingEnergy + env.episode().summary.pushingEnergy;
 const fromPolicy: Env = Env.fromPolicy(policy);
 const cfg = fromPolicy.config();
-const kind: 'fixed' | 'turned' | 'random-turn' = cfg.layout.kind;
+const kind: 'fixed' | 'turned' | 'random-turn' | 'drawn' = cfg.layout.kind;
 const report = evaluatePolicy(policy);
 const rate: number = report.successRate;
 const t = new Trainer();

@@ -93,7 +93,8 @@ export interface Episode {
 
 export interface Pose { x: number; y: number; angle?: number; }
 export interface Rect { xMin: number; xMax: number; yMin: number; yMax: number; }
-export interface Floor { muBelow: number; muAbove: number; splitY?: number; }
+/** The friction field: `muBelow` below the band line y = `splitY`, `muAbove` above; with `splitX` the line is x = `splitX` (`muBelow` left of it). */
+export interface Floor { muBelow: number; muAbove: number; splitY?: number; splitX?: number | null; }
 export interface RobotSpec {
   radius: number; mass: number; wheelRadius: number; track: number; wheelLimit: number;
   speedFraction: number; maxTorque: number; maxPower: number; drive?: Drive;
@@ -102,7 +103,30 @@ export interface BoxSpec { mass: number; sizeX: number; sizeY: number; start: Po
 export interface Obstacle { pose: Pose; sizeX: number; sizeY: number; }
 /** Where episodes start: as given; the scene turned to each heading (each with the boxes swapped or
  *  not, unless `swap` is false); or a seeded random turn and swap at every reset. */
-export type Layout = { kind: "fixed" } | { kind: "turned"; headings: number[]; swap?: boolean } | { kind: "random-turn" };
+/** A range of a drawn quantity. */
+export interface Range { min: number; max: number; }
+
+/** The distribution of a task's scenes (a physics-aware policy's `layout: { kind: "drawn" }`). */
+export interface SceneDistribution {
+  mu: Range; uniformShare: number; verticalShare: number; lineMargin: number; mass: Range;
+  wallClearance: number; robotClearance: number;
+  goal: { kind: "region"; size: Range; distance: number }
+    | { kind: "circle"; radius: number; centreX: Range; centreY: Range; reach: number };
+  behindShare?: number;
+  /** Named scenes of the paper's drawn as members, in `namedShare` of draws, their starts jittered by `namedNoise`. */
+  named?: string[]; namedShare?: number; namedNoise?: number; namedPhysics?: NamedPhysics;
+}
+
+/** The energy budget of each episode: none, at most some joules, a factor of the scene's least
+ *  energy, or drawn per episode (none in `noneShare` of episodes, else a factor from the range). */
+export type BudgetRule = { kind: "none" } | { kind: "joules"; joules: number } | { kind: "factor"; factor: number }
+  | { kind: "drawn"; noneShare: number; factor: Range };
+
+/** The floor and masses of a named scene drawn as a member: drawn, or the scene's own. */
+export type NamedPhysics = "drawn" | "own";
+
+export type Layout = { kind: "fixed" } | { kind: "turned"; headings: number[]; swap?: boolean } | { kind: "random-turn" }
+  | { kind: "drawn"; scenes: SceneDistribution };
 /** Success: the box centre inside a region, or exactly one box out of a circle (about the robot's start unless `centre` is given). */
 export type Goal = { kind: "region"; region: Rect } | { kind: "leave-circle"; radius: number; centre?: [number, number] };
 export type RewardRule =
@@ -131,8 +155,16 @@ export interface TaskConfig {
   startNoise: number;
   fixedBounds: FixedBounds;
   shaping?: number;
+  /** Weight of the approach shaping (the robot's distance to the box it must push). */
+  approachShaping?: number;
   minPushTravel?: number;
   observation?: ObservationFrame;
+  /** Each episode's energy budget (a physics-aware policy's training draws one per episode). */
+  budget?: BudgetRule;
+  /** Weight of the energy shaping of episodes with a budget. */
+  energyShaping?: number;
+  /** The reward of the step that takes the episode over its budget (default -100). */
+  overBudgetReward?: number;
 }
 
 export interface RunningBounds { min: number; max: number; count: number; }
@@ -186,11 +218,14 @@ export interface Recipe {
   /** Drawn scenes (the task's distribution) in place of its own starts. */
   drawnScenes?: boolean;
   /** Each episode's energy budget as the policy sees it (with the scene observation) and a hard limit. */
-  budgetRule?: { kind: "none" } | { kind: "joules"; joules: number } | { kind: "factor"; factor: number }
-    | { kind: "drawn"; noneShare: number; factor: { min: number; max: number } };
+  budgetRule?: BudgetRule;
   overBudgetReward?: number | null;
   approachShaping?: number;
   behindShare?: number;
+  /** With drawn scenes, the share that are the task's own scenes of the paper, their start noise, their physics. */
+  namedShare?: number;
+  namedNoise?: number;
+  namedPhysics?: NamedPhysics;
   budgetAfter?: number;
   energyShaping?: number;
   /** Train on this scene (a task config of the task) in place of the task's own starts. */
