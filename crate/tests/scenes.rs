@@ -259,6 +259,8 @@ fn a_recipe_trains_on_its_tasks_named_scenes_beside_the_drawn_ones() {
     // Named scenes are members of drawn scenes only; evaluating over drawn scenes leaves them out.
     let fixed = Recipe { drawn_scenes: false, ..recipe.clone() };
     assert!(fixed.validate().unwrap_err().to_string().contains("named_share"));
+    let noise_only = Recipe { named_share: 0.0, ..fixed };
+    assert!(noise_only.validate().unwrap_err().to_string().contains("named_noise"));
     let bad = Recipe { named_share: 1.5, ..recipe };
     assert!(bad.validate().unwrap_err().to_string().contains("named_share"));
     let mut cfg = TaskConfig::friction();

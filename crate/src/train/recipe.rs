@@ -285,8 +285,13 @@ impl Recipe {
         }
         check_range("named_share", self.named_share, 0.0, 1.0)?;
         check_range("named_noise", self.named_noise, 0.0, 1.0)?;
-        if (self.named_share > 0.0 || self.named_noise > 0.0) && !self.drawn_scenes {
-            return Err(Error::invalid("named_share", "needs drawn scenes"));
+        if !self.drawn_scenes {
+            if self.named_share > 0.0 {
+                return Err(Error::invalid("named_share", "needs drawn scenes"));
+            }
+            if self.named_noise > 0.0 {
+                return Err(Error::invalid("named_noise", "needs drawn scenes"));
+            }
         }
         self.task_config()?;
         self.ppo_config()?;
