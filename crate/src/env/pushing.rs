@@ -253,10 +253,15 @@ impl Env {
     fn update_to_go(&mut self) {
         let Some(w) = &self.world else { return };
         let (fps, n) = footprints(w);
-        self.to_go = energy_to_go(&self.cfg, &fps[..n]);
         for i in 0..n {
             self.box_to_go[i] = box_energy_to_go(&self.cfg, &fps[..n], i);
         }
+        // A goal region's energy to go is box 0's (the same solve: computed once, it halved the
+        // time the scene observation costs a friction training, `perf record`).
+        self.to_go = match self.cfg.goal {
+            Goal::Region { .. } if n > 0 => self.box_to_go[0],
+            _ => energy_to_go(&self.cfg, &fps[..n]),
+        };
     }
 
     /// The episode so far.

@@ -327,6 +327,31 @@ impl Piece {
         let par = if c > 0.0 { c / slope * (f(mh) - f(ml)) } else { 0.0 };
         (par, (g(mh) - g(ml)) / slope)
     }
+
+    /// The distance of [`Piece::crossing`] alone, by the same arithmetic (the bisection needs
+    /// only it; the cost's logarithms were half of the time the scene observation took).
+    fn along(&self, c: f64) -> f64 {
+        if self.len == 0.0 {
+            return 0.0;
+        }
+        if self.is_flat() {
+            let mu = self.mu0;
+            let s = libm::sqrt((mu * mu - c * c).max(0.0));
+            if s == 0.0 {
+                return if c == 0.0 { 0.0 } else { f64::INFINITY };
+            }
+            return self.len * c / s;
+        }
+        let (ml, mh) = (self.mu0.min(self.mu1), self.mu0.max(self.mu1));
+        let slope = (mh - ml) / self.len;
+        let root = |m: f64| libm::sqrt((m * m - c * c).max(0.0));
+        let f = |m: f64| libm::log(m + root(m));
+        if c > 0.0 {
+            c / slope * (f(mh) - f(ml))
+        } else {
+            0.0
+        }
+    }
 }
 
 /// The pieces of one path (a few at most: two crossings of the line's strip).
@@ -381,7 +406,8 @@ impl Legs {
         let (mut lo, mut hi) = (0.0, m);
         for _ in 0..48 {
             let mid = 0.5 * (lo + hi);
-            if self.crossing(mid, None).0 < d {
+            let along = self.pieces[..self.n].iter().fold(0.0, |sum, p| sum + p.along(mid));
+            if along < d {
                 lo = mid;
             } else {
                 hi = mid;
@@ -394,6 +420,30 @@ impl Legs {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_bisections_distance_is_the_crossings_bit_for_bit() {
+        let pieces = [
+            Piece { len: 0.0, mu0: 0.3, mu1: 0.3 },
+            Piece { len: 1.3, mu0: 0.2, mu1: 0.2 },
+            Piece { len: 0.45, mu0: 0.2, mu1: 0.8 },
+            Piece { len: 0.45, mu0: 0.8, mu1: 0.35 },
+        ];
+        for p in pieces {
+            let m = p.mu0.min(p.mu1);
+            for k in 0..=64 {
+                let c = m * k as f64 / 64.0;
+                assert_eq!(
+                    p.along(c).to_bits(),
+                    p.crossing(c).0.to_bits(),
+                    "{} {} {} at c = {c}",
+                    p.len,
+                    p.mu0,
+                    p.mu1
+                );
+            }
+        }
+    }
     use crate::task::config::ROOM;
     use rand_xoshiro::rand_core::SeedableRng;
 
