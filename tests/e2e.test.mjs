@@ -391,22 +391,8 @@ test('dragging the box sets a new start in both panes, kept in the URL', async (
   await fan(page);
   const canvas = page.locator('#canvas-a');
   const box = await canvas.boundingBox();
-  const screen = await lab(page, () => {
-    const l = window.pushworkLab;
-    const f = Array.from(l.lab.panes[0].env.frame());
-    const r = l.panes.a.renderer;
-    // Find the canvas point of the box centre by searching worldAt (the inverse transform).
-    const c = document.getElementById('canvas-a');
-    let best = null;
-    for (let x = 0; x < c.clientWidth; x += 2) {
-      for (let y = 0; y < c.clientHeight; y += 2) {
-        const [wx, wy] = r.worldAt(x, y);
-        const d = Math.hypot(wx - f[3], wy - f[4]);
-        if (!best || d < best.d) best = { x, y, d };
-      }
-    }
-    return best;
-  });
+  const f = await lab(page, () => Array.from(window.pushworkLab.lab.panes[0].env.frame()));
+  const screen = await canvasPoint(page, f[3], f[4]);
   await page.mouse.move(box.x + screen.x, box.y + screen.y);
   await page.mouse.down();
   await page.mouse.move(box.x + screen.x, box.y + screen.y - 60, { steps: 8 });

@@ -308,50 +308,63 @@ impl Piece {
     /// with Snell's constant `c` (c <= the piece's least mu; infinite distance at c = mu on a flat
     /// piece).
     fn crossing(&self, c: f64) -> (f64, f64) {
-        if self.len == 0.0 {
-            return (0.0, 0.0);
-        }
-        if self.is_flat() {
-            let mu = self.mu0;
-            let s = libm::sqrt((mu * mu - c * c).max(0.0));
-            if s == 0.0 {
-                return if c == 0.0 { (0.0, 0.0) } else { (f64::INFINITY, f64::INFINITY) };
-            }
-            return (self.len * c / s, self.len * mu * mu / s);
-        }
-        let (ml, mh) = (self.mu0.min(self.mu1), self.mu0.max(self.mu1));
-        let slope = (mh - ml) / self.len;
-        let root = |m: f64| libm::sqrt((m * m - c * c).max(0.0));
-        let f = |m: f64| libm::log(m + root(m));
-        let g = |m: f64| 0.5 * m * root(m) + 0.5 * c * c * f(m);
-        let par = if c > 0.0 { c / slope * (f(mh) - f(ml)) } else { 0.0 };
-        (par, (g(mh) - g(ml)) / slope)
+        (self.along(c), self.cost(c))
     }
 
-    /// The distance of [`Piece::crossing`] alone, by the same arithmetic (the bisection needs
-    /// only it; the cost's logarithms were half of the time the scene observation took).
+    /// The distance of [`Piece::crossing`] alone (the bisection needs only it; the cost's
+    /// logarithms were half of the time the scene observation took).
     fn along(&self, c: f64) -> f64 {
         if self.len == 0.0 {
             return 0.0;
         }
         if self.is_flat() {
-            let mu = self.mu0;
-            let s = libm::sqrt((mu * mu - c * c).max(0.0));
+            let s = root(self.mu0, c);
             if s == 0.0 {
                 return if c == 0.0 { 0.0 } else { f64::INFINITY };
             }
             return self.len * c / s;
         }
-        let (ml, mh) = (self.mu0.min(self.mu1), self.mu0.max(self.mu1));
-        let slope = (mh - ml) / self.len;
-        let root = |m: f64| libm::sqrt((m * m - c * c).max(0.0));
-        let f = |m: f64| libm::log(m + root(m));
+        let (ml, mh, slope) = self.sloped();
         if c > 0.0 {
-            c / slope * (f(mh) - f(ml))
+            c / slope * (log_root(mh, c) - log_root(ml, c))
         } else {
             0.0
         }
     }
+
+    /// The cost of [`Piece::crossing`].
+    fn cost(&self, c: f64) -> f64 {
+        if self.len == 0.0 {
+            return 0.0;
+        }
+        if self.is_flat() {
+            let mu = self.mu0;
+            let s = root(mu, c);
+            if s == 0.0 {
+                return if c == 0.0 { 0.0 } else { f64::INFINITY };
+            }
+            return self.len * mu * mu / s;
+        }
+        let (ml, mh, slope) = self.sloped();
+        let g = |m: f64| 0.5 * m * root(m, c) + 0.5 * c * c * log_root(m, c);
+        (g(mh) - g(ml)) / slope
+    }
+
+    /// The least and greatest mu of a sloped piece, and its slope.
+    fn sloped(&self) -> (f64, f64, f64) {
+        let (ml, mh) = (self.mu0.min(self.mu1), self.mu0.max(self.mu1));
+        (ml, mh, (mh - ml) / self.len)
+    }
+}
+
+/// sqrt(m^2 - c^2), 0 below.
+fn root(m: f64, c: f64) -> f64 {
+    libm::sqrt((m * m - c * c).max(0.0))
+}
+
+/// ln(m + sqrt(m^2 - c^2)), the antiderivative in Snell's integrals.
+fn log_root(m: f64, c: f64) -> f64 {
+    libm::log(m + root(m, c))
 }
 
 /// The pieces of one path (a few at most: two crossings of the line's strip).
@@ -421,29 +434,6 @@ impl Legs {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_bisections_distance_is_the_crossings_bit_for_bit() {
-        let pieces = [
-            Piece { len: 0.0, mu0: 0.3, mu1: 0.3 },
-            Piece { len: 1.3, mu0: 0.2, mu1: 0.2 },
-            Piece { len: 0.45, mu0: 0.2, mu1: 0.8 },
-            Piece { len: 0.45, mu0: 0.8, mu1: 0.35 },
-        ];
-        for p in pieces {
-            let m = p.mu0.min(p.mu1);
-            for k in 0..=64 {
-                let c = m * k as f64 / 64.0;
-                assert_eq!(
-                    p.along(c).to_bits(),
-                    p.crossing(c).0.to_bits(),
-                    "{} {} {} at c = {c}",
-                    p.len,
-                    p.mu0,
-                    p.mu1
-                );
-            }
-        }
-    }
     use crate::task::config::ROOM;
     use rand_xoshiro::rand_core::SeedableRng;
 
