@@ -54,6 +54,20 @@ pub trait Environment: Send {
     fn energy_to_go(&self) -> f64 {
         0.0
     }
+    /// What the env carries from episode to episode that its trainer saves (the pushing env's
+    /// cost normaliser), as JSON text: a training spread over workers sends it from the worker
+    /// that steps the env to the one that saves it. Empty for an env that carries nothing.
+    fn carried(&self) -> String {
+        String::new()
+    }
+    /// Takes what [`Environment::carried`] gave.
+    fn set_carried(&mut self, text: &str) -> Result<(), Error> {
+        if text.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::invalid("carried", "this env carries nothing from episode to episode"))
+        }
+    }
 }
 
 impl Environment for Env {
@@ -80,6 +94,14 @@ impl Environment for Env {
     }
     fn energy_to_go(&self) -> f64 {
         Env::energy_to_go(self)
+    }
+    fn carried(&self) -> String {
+        serde_json::to_string(self.normaliser()).expect("a normaliser serialises")
+    }
+    fn set_carried(&mut self, text: &str) -> Result<(), Error> {
+        let n = serde_json::from_str(text)
+            .map_err(|e| Error::invalid("normaliser", format!("is not a cost normaliser: {e}")))?;
+        self.set_normaliser(n)
     }
 }
 

@@ -1,11 +1,14 @@
-//! `Trainer` in JS: the project's training recipe, run in the page (single-threaded).
+//! `Trainer` in JS: the project's training recipe, run in the page: one update at a time in one
+//! module (`run`), or each update spread over workers, each with its own module (the steps after
+//! `run`; `rl::ppo::spread` says how, and why the bytes do not depend on the number of workers).
 
 use serde::Serialize;
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 use crate::env::Env;
-use crate::rl::ppo::{Trainer, UpdateStats};
+use crate::rl::ppo::{decode_chunks, encode_chunks, Minibatch, Trainer, UpdateStats};
 use crate::train::MAX_CHECKPOINT_BYTES;
 use crate::train::{Checkpoint, Progress, Recipe};
 use crate::web::convert::{bad, from_json_value, integer, is_array, js, json_of, text, to_js};
@@ -79,6 +82,8 @@ struct RunProgress {
 pub struct JsTrainer {
     trainer: Trainer<Env>,
     recipe: Recipe,
+    /// The minibatch being learnt (spread over workers), as given out or followed.
+    job: Option<Minibatch>,
 }
 
 #[wasm_bindgen(js_class = Trainer)]
@@ -93,7 +98,7 @@ impl JsTrainer {
     ) -> Result<JsTrainer, JsError> {
         let recipe = recipe_of(&options)?;
         let trainer = recipe.trainer().map_err(js)?;
-        Ok(JsTrainer { trainer, recipe })
+        Ok(JsTrainer { trainer, recipe, job: None })
     }
 
     /// `Trainer.fineTune(policy, recipe)`: a training of `recipe` (as for `new Trainer`; give the
@@ -142,7 +147,7 @@ impl JsTrainer {
         o.learning_rate.get_or_insert(c.learning_rate / 10.0);
         check_page_limits(&recipe)?;
         let trainer = recipe.trainer_from(file).map_err(js)?;
-        Ok(JsTrainer { trainer, recipe })
+        Ok(JsTrainer { trainer, recipe, job: None })
     }
 
     /// Runs up to `updates` rollout-and-update iterations (1 to 64; fewer once training is
@@ -164,7 +169,12 @@ impl JsTrainer {
             self.recipe.stage(&mut self.trainer).map_err(js)?;
             done.push(self.trainer.update().map_err(js)?);
         }
-        let p = Progress::of(&done);
+        self.progress(&done)
+    }
+
+    /// Where the training is after the updates `done`, as `run` returns it.
+    fn progress(&self, done: &[UpdateStats]) -> Result<JsValue, JsError> {
+        let p = Progress::of(done);
         let st = self.trainer.state();
         let last = done.last().cloned().unwrap_or_default();
         to_js(&RunProgress {
@@ -179,6 +189,135 @@ impl JsTrainer {
             episode_energy: last.episode_energy,
             last,
         })
+    }
+
+    // One update spread over workers (each a replica: a trainer made with the same arguments in
+    // its own module). The coordinator calls beginRollout, rollOut of its envs, importRollouts
+    // of each worker's, endRollout, batch, beginLearning, then for each nextMinibatch its own
+    // gradients and applyGradients of all, and endUpdate; a worker calls followRollout, rollOut,
+    // rollouts, setBatch, followMinibatch and gradients. The bytes are the same whatever the
+    // number of workers (docs/lab.md).
+
+    /// How many envs the training rolls out (the ranges `rollOut` shares out).
+    #[wasm_bindgen(js_name = envCount)]
+    pub fn env_count(&self) -> u32 {
+        self.trainer.state().config.num_envs as u32
+    }
+
+    /// Coordinator: starts an update's rollout; returns the order for the workers.
+    #[wasm_bindgen(js_name = beginRollout)]
+    pub fn begin_rollout(&mut self) -> Result<Vec<u8>, JsError> {
+        if self.trainer.done() {
+            return Err(bad("beginRollout", "the training is complete"));
+        }
+        self.recipe.stage(&mut self.trainer).map_err(js)?;
+        self.trainer.begin_rollout();
+        Ok(self.trainer.rollout_order())
+    }
+
+    /// Worker: takes the coordinator's order (its networks, and where the training is).
+    #[wasm_bindgen(js_name = followRollout)]
+    pub fn follow_rollout(&mut self, order: &[u8]) -> Result<(), JsError> {
+        self.trainer.follow_rollout_order(order).map_err(js)?;
+        self.recipe.stage(&mut self.trainer).map_err(js)
+    }
+
+    /// Rolls out the envs `first..end`.
+    #[wasm_bindgen(js_name = rollOut)]
+    pub fn roll_out(&mut self, first: u32, end: u32) -> Result<(), JsError> {
+        self.trainer.roll_out(first as usize..end as usize).map_err(js)
+    }
+
+    /// Worker: the rollouts of envs `first..end`, for the coordinator.
+    pub fn rollouts(&self, first: u32, end: u32) -> Result<Vec<u8>, JsError> {
+        self.trainer.rollout_bytes(first as usize..end as usize).map_err(js)
+    }
+
+    /// Coordinator: a worker's rollouts.
+    #[wasm_bindgen(js_name = importRollouts)]
+    pub fn import_rollouts(&mut self, bytes: &[u8]) -> Result<(), JsError> {
+        self.trainer.import_rollouts(bytes).map(|_| ()).map_err(js)
+    }
+
+    /// Coordinator: ends the rollout once every env rolled out or was imported.
+    #[wasm_bindgen(js_name = endRollout)]
+    pub fn end_rollout(&mut self) -> Result<(), JsError> {
+        self.trainer.end_rollout().map_err(js)
+    }
+
+    /// Coordinator: the batch, for the workers.
+    pub fn batch(&self) -> Vec<u8> {
+        self.trainer.batch_bytes()
+    }
+
+    /// Worker: takes the coordinator's batch.
+    #[wasm_bindgen(js_name = setBatch)]
+    pub fn set_batch(&mut self, bytes: &[u8]) -> Result<(), JsError> {
+        self.trainer.set_batch(bytes).map_err(js)
+    }
+
+    /// Coordinator: starts the update's epochs.
+    #[wasm_bindgen(js_name = beginLearning)]
+    pub fn begin_learning(&mut self) -> Result<(), JsError> {
+        self.job = None;
+        self.trainer.begin_learning().map_err(js)
+    }
+
+    /// Coordinator: the next minibatch with the networks as they are, for the workers, or
+    /// undefined once the epochs are over.
+    #[wasm_bindgen(js_name = nextMinibatch)]
+    pub fn next_minibatch(&mut self) -> Option<Vec<u8>> {
+        self.job = self.trainer.next_minibatch();
+        self.job.as_ref().map(|j| self.trainer.minibatch_bytes(j))
+    }
+
+    /// How many chunks the current minibatch's gradient is summed over (the ranges `gradients`
+    /// shares out).
+    #[wasm_bindgen(js_name = chunkCount)]
+    pub fn chunk_count(&self) -> u32 {
+        self.job.as_ref().map_or(0, |j| j.chunks() as u32)
+    }
+
+    /// Worker: takes a minibatch and the coordinator's networks.
+    #[wasm_bindgen(js_name = followMinibatch)]
+    pub fn follow_minibatch(&mut self, bytes: &[u8]) -> Result<(), JsError> {
+        self.job = Some(self.trainer.follow_minibatch(bytes).map_err(js)?);
+        Ok(())
+    }
+
+    /// The gradients of chunks `first..end` of the current minibatch.
+    pub fn gradients(&self, first: u32, end: u32) -> Result<Vec<u8>, JsError> {
+        let job = self.job.as_ref().ok_or_else(|| bad("gradients", "no minibatch is being learnt"))?;
+        let chunks = self.trainer.chunk_gradients(job, first as usize..end as usize).map_err(js)?;
+        Ok(encode_chunks(&chunks))
+    }
+
+    /// Coordinator: every chunk's gradients (the workers' `gradients`, in chunk order) summed
+    /// in that order, and a step of the optimiser.
+    #[wasm_bindgen(js_name = applyGradients)]
+    pub fn apply_gradients(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array[]")] parts: JsValue,
+    ) -> Result<(), JsError> {
+        if !is_array(&parts) {
+            return Err(bad("applyGradients", "takes an array of the workers' gradients"));
+        }
+        let mut all = vec![];
+        for (k, p) in js_sys::Array::from(&parts).iter().enumerate() {
+            let bytes = p
+                .dyn_into::<js_sys::Uint8Array>()
+                .map_err(|_| bad("applyGradients", format!("part {k} is not a Uint8Array")))?;
+            all.extend(decode_chunks(&bytes.to_vec()).map_err(js)?);
+        }
+        self.trainer.apply_minibatch(all).map_err(js)
+    }
+
+    /// Coordinator: ends the update once nextMinibatch gave undefined; returns the progress, as
+    /// `run(1)` does.
+    #[wasm_bindgen(js_name = endUpdate, unchecked_return_type = "Progress")]
+    pub fn end_update(&mut self) -> Result<JsValue, JsError> {
+        let stats = self.trainer.end_learning().map_err(js)?;
+        self.progress(&[stats])
     }
 
     /// The current policy.
@@ -200,7 +339,7 @@ impl JsTrainer {
         let c = Checkpoint::from_json(&text).map_err(js)?;
         let recipe = c.recipe.clone();
         check_page_limits(&recipe)?;
-        Ok(JsTrainer { trainer: c.resume(1).map_err(js)?, recipe })
+        Ok(JsTrainer { trainer: c.resume(1).map_err(js)?, recipe, job: None })
     }
 
     /// Environment steps done.

@@ -70,26 +70,70 @@ pub struct Trainer<E: Environment> {
     rng: SeededRng,
     batch: Batch,
     collected: bool,
+    epochs: Option<Epochs>,
+    /// The reward scale of the current rollout.
+    ret_std: f64,
+    /// Which envs have rolled out since the rollout began.
+    fresh: Vec<bool>,
 }
 
 /// The rollout of every env, flattened env-major, with advantages and returns.
 #[derive(Default)]
-struct Batch {
-    obs: Vec<f32>,
-    actions: Vec<u32>,
-    logp: Vec<f32>,
-    probs: Vec<f32>,
-    values: Vec<f32>,
-    adv: Vec<f32>,
-    returns: Vec<f32>,
-    cost_values: Vec<f32>,
-    cost_adv: Vec<f32>,
-    cost_returns: Vec<f32>,
+pub(super) struct Batch {
+    pub(super) obs: Vec<f32>,
+    pub(super) actions: Vec<u32>,
+    pub(super) logp: Vec<f32>,
+    pub(super) probs: Vec<f32>,
+    pub(super) values: Vec<f32>,
+    pub(super) adv: Vec<f32>,
+    pub(super) returns: Vec<f32>,
+    pub(super) cost_values: Vec<f32>,
+    pub(super) cost_adv: Vec<f32>,
+    pub(super) cost_returns: Vec<f32>,
     order: Vec<usize>,
 }
 
 /// Samples of a minibatch processed together (the unit of gradient summation).
-const CHUNK: usize = 128;
+pub const CHUNK: usize = 128;
+
+/// Where the epochs of an update being learnt are.
+struct Epochs {
+    lr: f32,
+    sums: LossSums,
+    grads: Gradients,
+    /// Epochs started.
+    started: usize,
+    /// The next minibatch of the current epoch (None between epochs).
+    next: Option<usize>,
+    kl_sum: f64,
+    kl_n: usize,
+    epoch_kl: f64,
+    /// The KL early stop ended the epochs.
+    stopped: bool,
+    episode_energy: f64,
+}
+
+/// One minibatch of an update's epochs: its samples (indices into the batch, in the order their
+/// chunks' gradients are summed), the moments its advantages are normalised with, and the KL
+/// penalty coefficient.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Minibatch {
+    /// The samples, chunk after chunk ([`CHUNK`] each).
+    pub idx: Vec<usize>,
+    /// Mean and standard deviation of the reward advantages over the samples.
+    pub adv: (f64, f64),
+    /// The same of the cost advantages, under a budget.
+    pub cost: Option<(f64, f64)>,
+    /// The KL penalty coefficient.
+    pub kl_coef: f32,
+}
+
+impl Minibatch {
+    /// How many chunks its gradient is summed over.
+    pub fn chunks(&self) -> usize {
+        self.idx.len().div_ceil(CHUNK)
+    }
+}
 
 impl<E: Environment> Trainer<E> {
     /// A trainer over `envs` (one per `num_envs`), seeded.
@@ -208,7 +252,17 @@ impl<E: Environment> Trainer<E> {
             let worker_rng = SeededRng::seed_from_u64(rng.next_u64());
             workers.push(Rollout::new(env, worker_rng, episode_seed, t, o, a));
         }
-        Ok(Trainer { state, workers, rng, batch: Batch::default(), collected: false })
+        let fresh = vec![false; workers.len()];
+        Ok(Trainer {
+            state,
+            workers,
+            rng,
+            batch: Batch::default(),
+            collected: false,
+            epochs: None,
+            ret_std: 1.0,
+            fresh,
+        })
     }
 
     /// The training state (to save).
@@ -219,6 +273,34 @@ impl<E: Environment> Trainer<E> {
     /// The current policy.
     pub fn policy(&self) -> &Policy {
         &self.state.policy
+    }
+
+    pub(super) fn state_mut(&mut self) -> &mut TrainerState {
+        &mut self.state
+    }
+
+    pub(super) fn ret_std(&self) -> f64 {
+        self.ret_std
+    }
+
+    pub(super) fn rollouts(&self) -> &[Rollout<E>] {
+        &self.workers
+    }
+
+    pub(super) fn rollouts_mut(&mut self) -> &mut [Rollout<E>] {
+        &mut self.workers
+    }
+
+    pub(super) fn batch(&self) -> &Batch {
+        &self.batch
+    }
+
+    pub(super) fn batch_mut(&mut self) -> &mut Batch {
+        &mut self.batch
+    }
+
+    pub(super) fn mark_fresh(&mut self, range: std::ops::Range<usize>) {
+        self.fresh[range].iter_mut().for_each(|f| *f = true);
     }
 
     /// The envs (for their normalisers).
@@ -248,18 +330,69 @@ impl<E: Environment> Trainer<E> {
     }
 
     /// The rollout half of [`Trainer::update`]: steps every env `num_steps` times and builds the
-    /// batch (advantages and returns included).
+    /// batch (advantages and returns included). The same steps as a rollout spread over workers
+    /// takes ([`Trainer::begin_rollout`], [`Trainer::roll_out`] of each env's range,
+    /// [`Trainer::end_rollout`]), here over threads where the `parallel` feature is on.
     pub fn collect(&mut self) -> Result<(), Error> {
-        let cfg = self.state.config.clone();
+        self.begin_rollout();
+        self.roll_out(0..self.workers.len())?;
+        self.end_rollout()
+    }
+
+    /// Starts a rollout: the running observation statistics frozen into the policy and the
+    /// reward scale (the std of discounted returns) fixed for it.
+    pub fn begin_rollout(&mut self) {
         let ret_std = self.freeze_normalisation();
+        self.begin_rollout_at(ret_std);
+    }
+
+    /// Starts a rollout with the given reward scale (a worker's, given by the coordinator).
+    pub(super) fn begin_rollout_at(&mut self, ret_std: f64) {
+        self.ret_std = ret_std;
+        self.fresh.iter_mut().for_each(|f| *f = false);
+    }
+
+    /// Steps the envs of `range` (env indices) `num_steps` times with the current policy.
+    pub fn roll_out(&mut self, range: std::ops::Range<usize>) -> Result<(), Error> {
+        self.check_range(&range)?;
+        let cfg = &self.state.config;
         let policy = &self.state.policy;
         let cost = match (&cfg.budget, &self.state.constraint) {
             (Some(budget), Some(c)) => Some(CostSide { critic: &c.cost_critic, budget }),
             _ => None,
         };
-        let (t, gamma) = (cfg.num_steps, cfg.gamma as f64);
-        run_each(&mut self.workers, cfg.threads, |w| w.run(policy, cost, t, gamma, ret_std))?;
-        // Statistics after the rollout, in env order.
+        let (t, gamma, ret_std) = (cfg.num_steps, cfg.gamma as f64, self.ret_std);
+        run_each(&mut self.workers[range.clone()], cfg.threads, |w| w.run(policy, cost, t, gamma, ret_std))?;
+        self.mark_fresh(range);
+        Ok(())
+    }
+
+    /// Refuses an env range that is empty or beyond the envs.
+    pub(super) fn check_range(&self, range: &std::ops::Range<usize>) -> Result<(), Error> {
+        if range.start >= range.end || range.end > self.workers.len() {
+            return Err(Error::invalid(
+                "envs",
+                format!(
+                    "the range {}..{} is not a non-empty range of the {} envs",
+                    range.start,
+                    range.end,
+                    self.workers.len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Ends a rollout once every env has rolled out: the statistics in env order, then the batch.
+    pub fn end_rollout(&mut self) -> Result<(), Error> {
+        if let Some(i) = self.fresh.iter().position(|f| !f) {
+            return Err(Error::invalid(
+                "rollout",
+                format!("env {i} has not rolled out since the rollout began"),
+            ));
+        }
+        let cfg = self.state.config.clone();
+        let t = cfg.num_steps;
         if cfg.normalize_obs {
             for w in &self.workers {
                 self.state.obs_rms.update(&w.raw_obs, t);
@@ -339,14 +472,30 @@ impl<E: Environment> Trainer<E> {
     }
 
     /// The learning half of [`Trainer::update`]: the epochs over the batch of the last
-    /// [`Trainer::collect`], then the statistics.
+    /// [`Trainer::collect`], then the statistics. The same steps as an update spread over
+    /// workers takes ([`Trainer::begin_learning`], [`Trainer::next_minibatch`],
+    /// [`Trainer::apply_minibatch`], [`Trainer::end_learning`]), here with every chunk's gradient
+    /// computed in place (over threads where the `parallel` feature is on).
     pub fn learn(&mut self) -> Result<UpdateStats, Error> {
+        self.begin_learning()?;
+        while let Some(job) = self.next_minibatch() {
+            let threads = self.state.config.threads;
+            let ctx = self.chunk_context(&job);
+            let chunks: Vec<&[usize]> = job.idx.chunks(CHUNK).collect();
+            let results = map_chunks(&chunks, threads, |chunk| ctx.gradients(chunk));
+            self.apply_minibatch(results)?;
+        }
+        self.end_learning()
+    }
+
+    /// Starts the learning half of an update over the collected batch: the multiplier first
+    /// (OmniSafe's order), from the episodes that ended in the rollout, then the epochs' state.
+    pub fn begin_learning(&mut self) -> Result<(), Error> {
         if !self.collected {
             return Err(Error::invalid("learn", "needs a batch: call collect first"));
         }
         self.collected = false;
-        let cfg = self.state.config.clone();
-        // The multiplier first (OmniSafe's order), from the episodes that ended in the rollout.
+        let cfg = &self.state.config;
         let mut episode_energy = f64::NAN;
         if let (Some(budget), Some(c)) = (&cfg.budget, &mut self.state.constraint) {
             episode_energy =
@@ -356,8 +505,204 @@ impl<E: Environment> Trainer<E> {
                 c.multiplier.update(budget, episode_energy / budget.joules_at(progress));
             }
         }
-        let mut stats = self.optimise(&cfg)?;
-        stats.episode_energy = episode_energy;
+        let frac =
+            if cfg.anneal_lr { 1.0 - self.state.updates as f32 / cfg.num_updates() as f32 } else { 1.0 };
+        let b = &mut self.batch;
+        b.order.clear();
+        b.order.extend(0..cfg.batch_size());
+        self.epochs = Some(Epochs {
+            lr: cfg.learning_rate * frac.max(0.0),
+            sums: LossSums::default(),
+            grads: Gradients::new(&self.state),
+            started: 0,
+            next: None,
+            kl_sum: 0.0,
+            kl_n: 0,
+            epoch_kl: 0.0,
+            stopped: false,
+            episode_energy,
+        });
+        Ok(())
+    }
+
+    /// The next minibatch of the epochs (shuffled at each epoch's start with the trainer's
+    /// generator), or None once the epochs are over (all of them, or the KL early stop).
+    pub fn next_minibatch(&mut self) -> Option<Minibatch> {
+        let cfg = &self.state.config;
+        let e = self.epochs.as_mut()?;
+        let (n, mb) = (cfg.batch_size(), cfg.minibatch_size);
+        loop {
+            match e.next {
+                None => {
+                    if e.stopped || e.started == cfg.update_epochs {
+                        return None;
+                    }
+                    e.started += 1;
+                    // Fisher-Yates with the trainer's generator.
+                    let order = &mut self.batch.order;
+                    for i in (1..n).rev() {
+                        let j = (self.rng.next_u64() % (i as u64 + 1)) as usize;
+                        order.swap(i, j);
+                    }
+                    e.kl_sum = 0.0;
+                    e.kl_n = 0;
+                    e.next = Some(0);
+                }
+                Some(m) if m < n / mb => {
+                    let idx = self.batch.order[m * mb..(m + 1) * mb].to_vec();
+                    // Advantage normalisation over the minibatch, of the cost advantage too:
+                    // reward and energy have unrelated scales (rewards are also divided by the
+                    // std of returns), so the multiplier weighs standardised advantages against
+                    // each other (lambda = 1: equal weight).
+                    let adv = moments(&self.batch.adv, &idx);
+                    let cost = self.state.constraint.as_ref().map(|_| moments(&self.batch.cost_adv, &idx));
+                    return Some(Minibatch { idx, adv, cost, kl_coef: self.state.kl_coef });
+                }
+                Some(_) => {
+                    e.epoch_kl = e.kl_sum / e.kl_n.max(1) as f64;
+                    e.next = None;
+                    if let Some(target) = cfg.target_kl {
+                        e.stopped = e.epoch_kl > target as f64;
+                    }
+                }
+            }
+        }
+    }
+
+    /// What the gradient of a chunk of `job` reads: the current networks and the batch.
+    pub(super) fn chunk_context<'a>(&'a self, job: &'a Minibatch) -> ChunkContext<'a> {
+        let state = &self.state;
+        let cost = match (&state.constraint, job.cost) {
+            (Some(c), Some((mean, std))) => Some(CostTerm {
+                critic: &c.cost_critic,
+                multiplier: &c.multiplier,
+                adv_mean: mean,
+                adv_std: std + 1e-8,
+            }),
+            _ => None,
+        };
+        ChunkContext {
+            policy: &state.policy,
+            batch: &self.batch,
+            cfg: &state.config,
+            kl_coef: job.kl_coef,
+            adv_mean: job.adv.0,
+            adv_std: job.adv.1 + 1e-8,
+            minibatch: job.idx.len(),
+            cost,
+        }
+    }
+
+    /// The chunks' gradients of the minibatch [`Trainer::next_minibatch`] gave, in chunk order:
+    /// summed in that order, the global gradient norm clipped, an Adam step on every network.
+    pub fn apply_minibatch(&mut self, results: impl IntoIterator<Item = ChunkResult>) -> Result<(), Error> {
+        let e =
+            self.epochs.as_mut().ok_or_else(|| Error::invalid("apply_minibatch", "no update is learning"))?;
+        let m = e.next.ok_or_else(|| Error::invalid("apply_minibatch", "no minibatch was given out"))?;
+        let grads = &mut e.grads;
+        grads.actor.iter_mut().for_each(|g| *g = 0.0);
+        grads.critic.iter_mut().for_each(|g| *g = 0.0);
+        grads.cost.iter_mut().for_each(|g| *g = 0.0);
+        let (mut kl, mut samples) = (0.0, 0);
+        let sums = &mut e.sums;
+        for r in results {
+            if r.grad_actor.len() != grads.actor.len()
+                || r.grad_critic.len() != grads.critic.len()
+                || r.grad_cost.len() != grads.cost.len()
+            {
+                return Err(Error::invalid("apply_minibatch", "a chunk's gradients do not fit the networks"));
+            }
+            for (g, x) in grads.actor.iter_mut().zip(&r.grad_actor) {
+                *g += x;
+            }
+            for (g, x) in grads.critic.iter_mut().zip(&r.grad_critic) {
+                *g += x;
+            }
+            for (g, x) in grads.cost.iter_mut().zip(&r.grad_cost) {
+                *g += x;
+            }
+            sums.cost_v += r.cost_v_loss;
+            sums.pg += r.pg_loss;
+            sums.v += r.v_loss;
+            sums.entropy += r.entropy;
+            sums.approx_kl += r.approx_kl;
+            sums.clipfrac += r.clipfrac;
+            sums.count += r.samples;
+            kl += r.kl;
+            samples += r.samples;
+        }
+        if samples != self.state.config.minibatch_size {
+            return Err(Error::invalid(
+                "apply_minibatch",
+                format!(
+                    "the chunks cover {samples} samples, not the minibatch's {}",
+                    self.state.config.minibatch_size
+                ),
+            ));
+        }
+        let state = &mut self.state;
+        let cfg = &state.config;
+        // Global gradient-norm clipping over both networks.
+        let sq: f64 = grads.actor.iter().chain(&grads.critic).map(|g| (*g as f64) * (*g as f64)).sum();
+        let norm_g = libm::sqrt(sq) as f32;
+        if norm_g > cfg.max_grad_norm && norm_g > 0.0 {
+            let k = cfg.max_grad_norm / (norm_g + 1e-6);
+            grads.actor.iter_mut().chain(grads.critic.iter_mut()).for_each(|g| *g *= k);
+        }
+        state.adam_actor.step(&mut state.policy.actor.params, &grads.actor, e.lr);
+        state.adam_critic.step(&mut state.policy.critic.params, &grads.critic, e.lr);
+        if let Some(c) = &mut state.constraint {
+            // The cost critic is a network of its own: its gradient is clipped on its own.
+            let sq: f64 = grads.cost.iter().map(|g| (*g as f64) * (*g as f64)).sum();
+            let norm_c = libm::sqrt(sq) as f32;
+            if norm_c > cfg.max_grad_norm && norm_c > 0.0 {
+                let k = cfg.max_grad_norm / (norm_c + 1e-6);
+                grads.cost.iter_mut().for_each(|g| *g *= k);
+            }
+            c.adam_cost.step(&mut c.cost_critic.params, &grads.cost, e.lr);
+        }
+        e.kl_sum += kl;
+        e.kl_n += samples;
+        e.next = Some(m + 1);
+        Ok(())
+    }
+
+    /// Ends the learning half once [`Trainer::next_minibatch`] gave None: the adaptive KL
+    /// coefficient, the counters, and the update's statistics.
+    pub fn end_learning(&mut self) -> Result<UpdateStats, Error> {
+        match &self.epochs {
+            Some(e) if e.next.is_none() && (e.stopped || e.started == self.state.config.update_epochs) => {}
+            _ => return Err(Error::invalid("end_learning", "the update's epochs are not over")),
+        }
+        let e = self.epochs.take().expect("checked above");
+        let cfg = &self.state.config;
+        // RLlib's adaptive KL coefficient.
+        if cfg.kl_coef > 0.0 {
+            if e.epoch_kl > 2.0 * cfg.kl_target as f64 {
+                self.state.kl_coef *= 1.5;
+            } else if e.epoch_kl < 0.5 * cfg.kl_target as f64 {
+                self.state.kl_coef *= 0.5;
+            }
+        }
+        let (sums, b) = (&e.sums, &self.batch);
+        let c = sums.count.max(1) as f64;
+        let mut stats = UpdateStats {
+            learning_rate: e.lr,
+            pg_loss: (sums.pg / c) as f32,
+            v_loss: (sums.v / c) as f32,
+            entropy: (sums.entropy / c) as f32,
+            approx_kl: (sums.approx_kl / c) as f32,
+            clipfrac: (sums.clipfrac / c) as f32,
+            kl_coef: self.state.kl_coef,
+            epochs: e.started,
+            explained_variance: explained_variance(&b.values, &b.returns),
+            cost_v_loss: (sums.cost_v / c) as f32,
+            ..UpdateStats::default()
+        };
+        if !(stats.pg_loss.is_finite() && stats.v_loss.is_finite()) {
+            return Err(Error::invalid("training", "the losses diverged to a non-finite value"));
+        }
+        stats.episode_energy = e.episode_energy;
         stats.lagrange_multiplier = self.state.constraint.as_ref().map_or(0.0, |c| c.multiplier.lambda);
         self.state.updates += 1;
         self.state.global_step += cfg.batch_size() as u64;
@@ -370,69 +715,6 @@ impl<E: Environment> Trainer<E> {
         stats.success_rate = mean(finished.iter().map(|e| e.success as u8 as f64));
         stats.success_energy = mean(finished.iter().filter(|e| e.success).map(|e| e.pushing_energy));
         stats.success_exact_work = mean(finished.iter().filter(|e| e.success).map(|e| e.exact_work));
-        Ok(stats)
-    }
-
-    /// The update epochs over the current batch.
-    fn optimise(&mut self, cfg: &PpoConfig) -> Result<UpdateStats, Error> {
-        let n = cfg.batch_size();
-        let frac =
-            if cfg.anneal_lr { 1.0 - self.state.updates as f32 / cfg.num_updates() as f32 } else { 1.0 };
-        let lr = cfg.learning_rate * frac.max(0.0);
-        let b = &mut self.batch;
-        b.order.clear();
-        b.order.extend(0..n);
-        let mb = cfg.minibatch_size;
-        let mut sums = LossSums::default();
-        let mut grads = Gradients::new(&self.state);
-        let mut epochs = 0;
-        let mut epoch_kl = 0.0f64;
-        for _ in 0..cfg.update_epochs {
-            epochs += 1;
-            // Fisher-Yates with the trainer's generator.
-            for i in (1..n).rev() {
-                let j = (self.rng.next_u64() % (i as u64 + 1)) as usize;
-                b.order.swap(i, j);
-            }
-            let (mut kl_epoch_sum, mut kl_epoch_n) = (0.0f64, 0usize);
-            for m in 0..n / mb {
-                let idx = &b.order[m * mb..(m + 1) * mb];
-                let (kl, samples) = minibatch_step(&mut self.state, b, idx, &mut grads, &mut sums, lr);
-                kl_epoch_sum += kl;
-                kl_epoch_n += samples;
-            }
-            epoch_kl = kl_epoch_sum / kl_epoch_n.max(1) as f64;
-            if let Some(target) = cfg.target_kl {
-                if epoch_kl > target as f64 {
-                    break;
-                }
-            }
-        }
-        // RLlib's adaptive KL coefficient.
-        if cfg.kl_coef > 0.0 {
-            if epoch_kl > 2.0 * cfg.kl_target as f64 {
-                self.state.kl_coef *= 1.5;
-            } else if epoch_kl < 0.5 * cfg.kl_target as f64 {
-                self.state.kl_coef *= 0.5;
-            }
-        }
-        let c = sums.count.max(1) as f64;
-        let stats = UpdateStats {
-            learning_rate: lr,
-            pg_loss: (sums.pg / c) as f32,
-            v_loss: (sums.v / c) as f32,
-            entropy: (sums.entropy / c) as f32,
-            approx_kl: (sums.approx_kl / c) as f32,
-            clipfrac: (sums.clipfrac / c) as f32,
-            kl_coef: self.state.kl_coef,
-            epochs,
-            explained_variance: explained_variance(&b.values, &b.returns),
-            cost_v_loss: (sums.cost_v / c) as f32,
-            ..UpdateStats::default()
-        };
-        if !(stats.pg_loss.is_finite() && stats.v_loss.is_finite()) {
-            return Err(Error::invalid("training", "the losses diverged to a non-finite value"));
-        }
         Ok(stats)
     }
 }
@@ -484,85 +766,6 @@ fn moments(xs: &[f32], idx: &[usize]) -> (f64, f64) {
     (mean, libm::sqrt(var / (n - 1.0).max(1.0)))
 }
 
-/// One minibatch: normalises its advantages, sums the chunks' gradients in chunk order, clips the
-/// global gradient norm and takes an Adam step on both networks. Returns the KL(old || new) summed
-/// over its samples and their count.
-fn minibatch_step(
-    state: &mut TrainerState,
-    b: &Batch,
-    idx: &[usize],
-    grads: &mut Gradients,
-    sums: &mut LossSums,
-    lr: f32,
-) -> (f64, usize) {
-    let cfg = &state.config;
-    let mb = idx.len();
-    // Advantage normalisation over the minibatch, of the cost advantage too: reward and energy
-    // have unrelated scales (rewards are also divided by the std of returns), so the multiplier
-    // weighs standardised advantages against each other (lambda = 1: equal weight).
-    let (am, astd) = moments(&b.adv, idx);
-    let cost = state.constraint.as_ref().map(|c| {
-        let (mean, std) = moments(&b.cost_adv, idx);
-        CostTerm { critic: &c.cost_critic, multiplier: &c.multiplier, adv_mean: mean, adv_std: std + 1e-8 }
-    });
-    let ctx = ChunkContext {
-        policy: &state.policy,
-        batch: b,
-        cfg,
-        kl_coef: state.kl_coef,
-        adv_mean: am,
-        adv_std: astd + 1e-8,
-        minibatch: mb,
-        cost,
-    };
-    grads.actor.iter_mut().for_each(|g| *g = 0.0);
-    grads.critic.iter_mut().for_each(|g| *g = 0.0);
-    grads.cost.iter_mut().for_each(|g| *g = 0.0);
-    let chunks: Vec<&[usize]> = idx.chunks(CHUNK).collect();
-    let results = map_chunks(&chunks, cfg.threads, |chunk| ctx.gradients(chunk));
-    let (mut kl, mut samples) = (0.0, 0);
-    for r in results {
-        for (g, x) in grads.actor.iter_mut().zip(&r.grad_actor) {
-            *g += x;
-        }
-        for (g, x) in grads.critic.iter_mut().zip(&r.grad_critic) {
-            *g += x;
-        }
-        for (g, x) in grads.cost.iter_mut().zip(&r.grad_cost) {
-            *g += x;
-        }
-        sums.cost_v += r.cost_v_loss;
-        sums.pg += r.pg_loss;
-        sums.v += r.v_loss;
-        sums.entropy += r.entropy;
-        sums.approx_kl += r.approx_kl;
-        sums.clipfrac += r.clipfrac;
-        sums.count += r.samples;
-        kl += r.kl;
-        samples += r.samples;
-    }
-    // Global gradient-norm clipping over both networks.
-    let sq: f64 = grads.actor.iter().chain(&grads.critic).map(|g| (*g as f64) * (*g as f64)).sum();
-    let norm_g = libm::sqrt(sq) as f32;
-    if norm_g > cfg.max_grad_norm && norm_g > 0.0 {
-        let k = cfg.max_grad_norm / (norm_g + 1e-6);
-        grads.actor.iter_mut().chain(grads.critic.iter_mut()).for_each(|g| *g *= k);
-    }
-    state.adam_actor.step(&mut state.policy.actor.params, &grads.actor, lr);
-    state.adam_critic.step(&mut state.policy.critic.params, &grads.critic, lr);
-    if let Some(c) = &mut state.constraint {
-        // The cost critic is a network of its own: its gradient is clipped on its own.
-        let sq: f64 = grads.cost.iter().map(|g| (*g as f64) * (*g as f64)).sum();
-        let norm_c = libm::sqrt(sq) as f32;
-        if norm_c > cfg.max_grad_norm && norm_c > 0.0 {
-            let k = cfg.max_grad_norm / (norm_c + 1e-6);
-            grads.cost.iter_mut().for_each(|g| *g *= k);
-        }
-        c.adam_cost.step(&mut c.cost_critic.params, &grads.cost, lr);
-    }
-    (kl, samples)
-}
-
 /// The cost side of a minibatch under a budget.
 struct CostTerm<'a> {
     critic: &'a Mlp,
@@ -572,7 +775,7 @@ struct CostTerm<'a> {
 }
 
 /// What the gradient of a chunk of a minibatch reads.
-struct ChunkContext<'a> {
+pub(super) struct ChunkContext<'a> {
     policy: &'a Policy,
     batch: &'a Batch,
     cfg: &'a PpoConfig,
@@ -583,19 +786,21 @@ struct ChunkContext<'a> {
     cost: Option<CostTerm<'a>>,
 }
 
-/// The gradients and loss terms of one chunk.
-struct ChunkResult {
-    grad_actor: Vec<f32>,
-    grad_critic: Vec<f32>,
-    grad_cost: Vec<f32>,
-    cost_v_loss: f64,
-    pg_loss: f64,
-    v_loss: f64,
-    entropy: f64,
-    approx_kl: f64,
-    clipfrac: f64,
-    kl: f64,
-    samples: usize,
+/// The gradients and loss terms of one chunk of a minibatch (the actor's, the critic's and,
+/// under a budget, the cost critic's gradients; the loss terms summed over its samples).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ChunkResult {
+    pub(super) grad_actor: Vec<f32>,
+    pub(super) grad_critic: Vec<f32>,
+    pub(super) grad_cost: Vec<f32>,
+    pub(super) cost_v_loss: f64,
+    pub(super) pg_loss: f64,
+    pub(super) v_loss: f64,
+    pub(super) entropy: f64,
+    pub(super) approx_kl: f64,
+    pub(super) clipfrac: f64,
+    pub(super) kl: f64,
+    pub(super) samples: usize,
 }
 
 impl ChunkContext<'_> {
@@ -614,7 +819,7 @@ impl ChunkContext<'_> {
     }
 
     /// Forward both networks over the chunk, the loss of each sample, backward.
-    fn gradients(&self, chunk: &[usize]) -> ChunkResult {
+    pub(super) fn gradients(&self, chunk: &[usize]) -> ChunkResult {
         let (policy, b) = (self.policy, self.batch);
         let (o, a) = (policy.observation_size(), policy.action_count());
         let k = chunk.len();
