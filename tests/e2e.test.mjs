@@ -133,6 +133,7 @@ test('the default friction side-by-side: the physics-aware policy follows the ba
   f = await fan(page);
   assert.ok(f.a.success >= 0.8 && f.b.success >= 0.8, `bands swapped: success A ${f.a.success}, B ${f.b.success}`);
   assert.ok(f.a.energy <= 0.7 * f.b.energy, `bands swapped: A ${f.a.energy.toFixed(1)} J, B ${f.b.energy.toFixed(1)} J`);
+  // The same threshold as crate/tests/shipped.rs's ROUGH_RATIO (measured 2.5x over 30 episodes).
   assert.ok(f.b.rough >= 1.5 * f.a.rough, `bands swapped, rough-band path: A ${f.a.rough.toFixed(2)} m, B ${f.b.rough.toFixed(2)} m`);
   // The paper's variant is one click away.
   const options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
@@ -258,6 +259,45 @@ test('dead end: Stop keeps the panes and names the partial policy; a training fi
   options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
   assert.equal(options.filter((o) => o.startsWith('trained')).length, 2, options.join(' | '));
   assert.ok(options.some((o) => o.includes('imported: other.json')));
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('training spread over 1, 2 and 4 workers gives the same policy, byte for byte, fresh and fine-tuned', async () => {
+  const page = await open();
+  // The lab's own training worker, as "Train in this tab" starts it, with the number of workers
+  // it is given (each helper a module of its own).
+  const train = (job) => lab(page, (job) => new Promise((resolve, reject) => {
+    const w = new Worker(new URL('worker.js', location.href), { type: 'module' });
+    const stage = window.pushworkLab.stage;
+    let workers = 0;
+    w.onmessage = (ev) => {
+      const m = ev.data;
+      if (m.type === 'progress') workers = m.workers;
+      if (m.type === 'policy') { w.terminate(); resolve({ json: m.json, workers, stopped: m.stopped, steps: m.steps }); }
+      if (m.type === 'error') { w.terminate(); reject(new Error(m.message)); }
+    };
+    const from = job.from ? stage.catalogue.forTask('friction').find((e) => e.id === job.from).text : null;
+    w.postMessage({ type: 'train', job: 1, module: stage.module, recipe: job.recipe, from, workers: job.workers });
+  }), job);
+  // A fresh training under a budget (the cost critic and the multiplier travel too): 3 updates
+  // of 6 envs x 96 steps, minibatches of 3 chunks (128, 128 and 32 samples).
+  const fresh = { task: 'friction', cost: 'none', seed: 5, steps: 3 * 576, budget: 40, ppo: { numEnvs: 6, numSteps: 96, minibatchSize: 288, updateEpochs: 2, hidden: [16, 16] } };
+  // The lab's default fine-tuning: the physics-aware policy to the scene with its bands swapped.
+  const tune = { task: 'friction', cost: 'none', seed: 3, steps: 8192, from: 'friction-aware' };
+  for (const [what, recipe, from] of [['fresh', fresh, null], ['fine-tuned', tune, 'friction-aware']]) {
+    const runs = [];
+    for (const workers of [1, 2, 4]) runs.push(await train({ recipe, from, workers }));
+    assert.deepEqual(runs.map((r) => r.workers), [1, 2, 4], what);
+    assert.ok(runs.every((r) => !r.stopped && r.steps === recipe.steps), `${what}: ${runs.map((r) => r.steps)}`);
+    assert.ok(runs[0].json.length > 1000, what);
+    for (const r of runs.slice(1)) assert.ok(r.json === runs[0].json, `${what}: ${r.workers} workers give another policy than 1`);
+  }
+  // The panel offers the workers, every core but the page's by default, and says how many ran.
+  const offered = await page.$$eval('#train-workers option', (os) => os.map((o) => Number(o.value)));
+  const cores = await page.evaluate(() => navigator.hardwareConcurrency);
+  assert.equal(Number(await page.$eval('#train-workers', (e) => e.value)), Math.max(1, cores - 1));
+  assert.ok(offered.includes(4) && offered[0] === 1, offered.join(','));
   assert.deepEqual(page.errors, []);
   await page.close();
 });

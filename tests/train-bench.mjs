@@ -6,6 +6,7 @@
 //       swapped), at the pane's budget; default 200000 steps
 //   node train-bench.mjs [budget J] [steps]           a fresh policy under an energy budget
 //       (PPO-Lagrangian), default 130 J, 600000 steps
+// WORKERS=N trains on N workers (default: the lab's default, every core but one).
 import { spawn } from 'node:child_process';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -37,6 +38,8 @@ try {
     await page.$eval('#train-steps', (el, v) => el.add(new Option(`${v} steps`, v)), steps);
   }
   await page.selectOption('#train-steps', steps);
+  if (process.env.WORKERS) await page.selectOption('#train-workers', process.env.WORKERS);
+  const workers = await page.$eval('#train-workers', (e) => e.value);
   const t0 = Date.now();
   await page.click('#train-start');
   await page.waitForFunction(() => /^Done in/.test(document.getElementById('train-status').textContent), null, { timeout: 30 * 60 * 1000 });
@@ -44,7 +47,7 @@ try {
   const status = await page.textContent('#train-status');
   const after = await evaluate(page);
   const what = fineTune ? `fine-tuning the physics-aware policy to #${hash}` : `budget ${budget} J`;
-  console.log(`in-tab training: ${what}, ${steps} steps, ${seconds.toFixed(0)} s wall (${(Number(steps) / seconds).toFixed(0)} steps/s)`);
+  console.log(`in-tab training: ${what}, ${steps} steps on ${workers} worker(s), ${seconds.toFixed(0)} s wall (${(Number(steps) / seconds).toFixed(0)} steps/s)`);
   console.log(status);
   if (before) console.log(`before: ${before}`);
   console.log(`after: ${after}`);

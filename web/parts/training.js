@@ -17,17 +17,26 @@ const COSTS = [
   ['robot-running', 'robot energy, running bounds'],
 ];
 
+/** The number of training workers by default: every core but one (the page's), at least one. */
+export function defaultWorkers(cores) {
+  return Math.max(1, cores - 1);
+}
+
 export class TrainingPanel {
   constructor(stage, policies, els) {
     this.stage = stage;
     this.policies = policies;
-    this.el = els; // { cost, budget, budgetValue, steps, start, stop, progress, status, chart, energyChart }
+    this.el = els; // { cost, budget, budgetValue, steps, workers, start, stop, progress, status, chart, energyChart }
     this.worker = null;
     this.job = 0;
     this.curve = [];
     this.budget = null;
     const offered = new Set(stage.facts.costVariants);
     for (const [v, l] of COSTS) if (v === 'budget' || v === FINE_TUNE || offered.has(v)) els.cost.add(new Option(l, v));
+    // Workers: one per core but the page's own, by default (1 on a 2-core machine).
+    const cores = Math.max(1, Math.min(16, navigator.hardwareConcurrency || 1));
+    for (let k = 1; k <= Math.max(cores, 4); k++) els.workers.add(new Option(String(k), String(k)));
+    els.workers.value = String(defaultWorkers(cores));
     const guard = (fn) => stage.errors.guard('training', fn);
     els.cost.addEventListener('change', () => this.budgetLabel());
     els.budget.addEventListener('input', () => this.budgetLabel());
@@ -129,21 +138,25 @@ export class TrainingPanel {
     if (this.worker) return;
     const { recipe, from } = this.plan();
     const job = ++this.job;
+    const workers = Number(el.workers.value);
     this.curve = [];
     this.budget = recipe.budget || null;
     const worker = new Worker(new URL('../worker.js', import.meta.url), { type: 'module' });
     this.worker = worker;
     this.renderChart();
     el.start.disabled = true;
+    el.workers.disabled = true;
     el.stop.disabled = false;
+    const on = workers > 1 ? ` on ${workers} workers` : '';
     el.status.textContent = from
-      ? `Fine-tuning "${recipe.from}" to this scene\u2026`
-      : `Training a ${recipe.task} policy (${recipe.budget ? `budget ${recipe.budget} J` : recipe.cost})\u2026`;
+      ? `Fine-tuning "${recipe.from}" to this scene${on}\u2026`
+      : `Training a ${recipe.task} policy (${recipe.budget ? `budget ${recipe.budget} J` : recipe.cost})${on}\u2026`;
     const finish = () => {
       worker.terminate();
       this.worker = null;
       if (!this.curve.length) this.renderChart();
       el.start.disabled = false;
+      el.workers.disabled = false;
       el.stop.disabled = true;
     };
     worker.onerror = (ev) => {
@@ -161,7 +174,8 @@ export class TrainingPanel {
         const energy = p.successEnergy === null ? '' : `, ${p.successEnergy.toFixed(0)} J per success`;
         const lam = recipe.budget ? `, multiplier ${p.lagrangeMultiplier.toFixed(2)}` : '';
         const left = p.steps > 0 ? `, about ${((m.seconds * (p.totalSteps - p.steps)) / p.steps).toFixed(0)} s left` : '';
-        el.status.textContent = `${(p.steps / 1000).toFixed(0)}k of ${(p.totalSteps / 1000).toFixed(0)}k steps, ${m.seconds.toFixed(0)} s${left}: ${sr}${energy}${lam} (sampled actions)`;
+        const rate = m.seconds > 0 ? `, ${(p.steps / m.seconds).toFixed(0)} steps/s on ${m.workers} worker${m.workers > 1 ? 's' : ''}` : '';
+        el.status.textContent = `${(p.steps / 1000).toFixed(0)}k of ${(p.totalSteps / 1000).toFixed(0)}k steps, ${m.seconds.toFixed(0)} s${left}${rate}: ${sr}${energy}${lam} (sampled actions)`;
         this.renderChart();
       } else if (m.type === 'policy') {
         finish();
@@ -171,7 +185,7 @@ export class TrainingPanel {
         stage.errors.show('training', `training failed: ${m.message}`);
       }
     });
-    worker.postMessage({ type: 'train', job, module: stage.module, recipe, from });
+    worker.postMessage({ type: 'train', job, module: stage.module, recipe, from, workers });
   }
 
   /** Adds the trained policy to the catalogue, and plays it on the left if it finished. */
