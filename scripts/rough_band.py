@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The box's mean path length on the rough band per episode, for policies of the friction task, and
-its ratio to the first policy's: how differently the lab's default pair routes the box.
+its ratio to the first policy's: how differently two policies route the box (docs/results.md
+uses it on friction-budget-90 and friction-none).
 
     scripts/rough_band.py [--episodes 20] [--seed 31337] POLICY.json POLICY.json...
 

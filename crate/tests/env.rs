@@ -14,7 +14,7 @@ use pushwork::Error;
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 
 /// Golden digests of `rollout_digest(task, pushing-running, 7, 3000)`. They pin the simulation bit
-/// for bit: the wasm build must reproduce them (issue: wasm facade). A change of physics or
+/// for bit: the wasm build must reproduce them (crate/tests/wasm.rs). A change of physics or
 /// reward that alters them is deliberate and updates them here.
 const GOLDEN_FRICTION: u64 = 0xf266_5cf1_97d5_85b1;
 const GOLDEN_MASS: u64 = 0x19a9_6dd3_aa16_90bd;

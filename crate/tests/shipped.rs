@@ -286,12 +286,18 @@ fn the_physics_aware_friction_policy_plays_drawn_scenes_and_spends_less_at_a_bud
     );
 }
 
+/// With the bands swapped, the one-scene policy's box crosses at least this many times the rough
+/// band the physics-aware policy's crosses (measured 2.5x and 2.7x over 30 episodes from seeds 999
+/// and 2718; the lab's fan, fewer episodes, asserts the same in tests/e2e.test.mjs).
+const ROUGH_RATIO: f64 = 1.5;
+
 #[test]
 fn the_friction_default_pair_the_physics_aware_policy_keeps_its_budget_and_follows_the_floor() {
     // The lab's friction default: friction-aware at twice the least energy beside friction-none,
     // on evaluation seeds no other test uses. Measured over 30 episodes from seed 999: in the
     // paper's scene success 0.90, within 0.93 (146.4 J, the specialist 124.3 J); bands swapped 1.00
-    // and within 1.00 at 119.5 J, where friction-none spends 221.8 J on the rough band.
+    // and within 1.00 at 119.5 J, where friction-none spends 221.8 J, its box 2.22 m on the rough
+    // band against 0.89 m (2.5x; 2.7x from seed 2718, this test's).
     let (f, none) = (load("friction-aware"), load("friction-none"));
     let swapped = Edits { mu_below: Some(0.8), mu_above: Some(0.2), ..Edits::default() };
     let paper = aware(&f, named("friction"), "2x", 30, 2718, Edits::default());
@@ -301,7 +307,8 @@ fn the_friction_default_pair_the_physics_aware_policy_keeps_its_budget_and_follo
     let habit = run_with(&none, 30, 2718, swapped);
     assert!(held.success_rate >= 0.9 && held.within_budget >= 0.9, "bands swapped at 2x: {held:?}");
     assert!(
-        held.mean_energy <= 0.7 * habit.mean_energy && held.mean_rough_path < habit.mean_rough_path,
+        held.mean_energy <= 0.7 * habit.mean_energy
+            && habit.mean_rough_path >= ROUGH_RATIO * held.mean_rough_path,
         "bands swapped: the physics-aware policy {} J ({} m rough), friction-none {} J ({} m rough)",
         held.mean_energy,
         held.mean_rough_path,

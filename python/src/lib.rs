@@ -484,6 +484,7 @@ fn _pushwork(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PushworkError", m.py().get_type::<PushworkError>())?;
     m.add("TASK_VERSION", pushwork::task::TASK_VERSION)?;
     m.add("POLICY_FORMAT_VERSION", pushwork::io::VERSION)?;
+    m.add("START_NOISE", pushwork::task::START_NOISE)?;
     m.add_class::<Env>()?;
     m.add_class::<vec_env::VecEnv>()?;
     m.add_class::<Policy>()?;

@@ -51,12 +51,13 @@ export class Fan {
       const energy = rep.meanEnergy === null ? 'no successes' : `${rep.meanEnergy.toFixed(0)} J per success`;
       let text;
       if (r.cfg.goal.kind === 'region') {
-        // The engine's measure (EpisodeSummary.roughPath: by the footprint's share on the rougher
-        // band, for any band line); NaN on a floor of one mu.
-        const rough = rep.runs.map((e) => e.summary.roughPath).filter((v) => Number.isFinite(v));
-        const mean = rough.length ? rough.reduce((a, b) => a + b, 0) / rough.length : null;
+        // The engine's measure (EvalReport.meanRoughPath: box 0's path by its footprint's share
+        // on the rougher band, for any band line, over the successes); null on a floor of one mu
+        // or without a success.
+        const mean = rep.meanRoughPath;
         this.summary[view.side] = { rough: mean, heavy: null, success: rep.successRate, energy: rep.meanEnergy };
-        const where = mean === null ? 'one mu everywhere' : `box path on the rougher band ${mean.toFixed(2)} m on average`;
+        const oneMu = r.cfg.floor.muBelow === r.cfg.floor.muAbove;
+        const where = oneMu ? 'one mu everywhere' : mean === null ? 'no success to measure' : `box path on the rougher band ${mean.toFixed(2)} m per success`;
         text = `Grey: ${rep.episodes} episodes ${starts}. Success ${rep.successRate.toFixed(2)}, ${energy}${within(rep)}; ${where}.`;
       } else {
         const heavy = ok.filter((e) => e.summary.heavyChosen).length;

@@ -1,50 +1,6 @@
 //! The Gymnasium-style env shared by both tasks (after Gymnasium's `cartpole.py` docstring).
 //!
-//! ## Action Space
-//! Discrete(4), the paper's: 0 forward (both wheels at half their limit, about 0.53 m/s), 1 turn
-//! left and 2 turn right in place (about 1.42 rad/s), 3 stop. One action lasts `action_dt` (0.1 s)
-//! of `substeps` physics steps.
-//!
-//! ## Observation Space
-//! f32, by the task's [`ObservationFrame`] ([`Env::observation_names`] names every component):
-//! * `world` (the paper's, 4 + 4n): `[robot x, y, cos, sin]` then `[x, y, cos, sin]` of each box,
-//!   lightest first. No velocities, masses or friction.
-//! * `robot` (4 + 4n): the goal circle's centre in the robot's frame and the robot's heading from
-//!   its start heading, then each box's centre and angle in the robot's frame.
-//! * `scene` (drawn scenes; 18 + 10 for one box in a goal region, 17 + 9n for a circle):
-//!   - `robot`: x, y, cos, sin in the world (the room is fixed, so this places the walls), forward
-//!     speed (m/s) and turn rate (rad/s) as wheel odometry gives them;
-//!   - `goal`: a region's centre in the robot's frame and its half width and height; or a
-//!     circle's centre in the robot's frame and its radius;
-//!   - `floor`: the band line's normal pointing from the slippery band to the rough one (robot's
-//!     frame; zero on a floor of one mu), the robot's signed distance from the line along it, the
-//!     slippery and the rough mu;
-//!   - `budget`: 1 with an energy budget (else 0), the budget over the scene's least energy at the
-//!     start, and the budget left over the least energy still needed from here (both clipped to
-//!     [0, 4]; 4 without a budget);
-//!   - per box, lightest first: its centre (robot's frame), the cos and sin of its angle from the
-//!     robot's heading, its mass (kg), its signed distance from the band line (as the robot's), the
-//!     mean mu under its footprint, then for a region the vector from its centre to the region's
-//!     nearest point (robot's frame), for a circle its distance to the circle's edge, and the budget
-//!     left over its own least energy still needed (clipped to [0, 4]).
-//!
-//! ## Rewards
-//! The paper's equations ([`RewardRule`]), the terms by name in [`Info`]: friction, R = 10 on
-//! success, -10 on a collision step, `push c(t)` on a step that pushes the box, -1 otherwise; mass,
-//! `R (1 - c(tau))` on success, -10 on a collision step, 0 otherwise. Plus the optional shaping
-//! terms `k (distance to go before - after)` and `k_r (robot's distance to the box before -
-//! after)`; with a budget, the energy shaping (the energy a step wastes, priced by the budget's
-//! tightness: `TaskConfig::energy_shaping`) and `over_budget_reward` on the step that spends more
-//! than the budget.
-//!
-//! ## Starting State
-//! The task's layout: fixed starts, turned configurations, or a scene drawn from a distribution
-//! ([`crate::task`]); then each start moved by up to `start_noise`.
-//!
-//! ## Episode End
-//! Terminated on success (box 0's centre in the region; exactly one box centre out of the
-//! circle), after more than `max_collisions` collision steps, or on spending more than the energy
-//! budget; truncated after `max_steps` actions.
+//! [`Env`]'s documentation gives its spaces, rewards, start and end, as Gymnasium's envs do.
 //!
 //! A step runs in the phases of Gymnasium's `step`: the physics and what it measured
 //! ([`Env::measure`]), success, the reward ([`Env::reward`]), then the observation, the recorder and
@@ -76,7 +32,54 @@ const BOX_CIRCLE_PART: [&str; 9] = ["x", "y", "cos", "sin", "mass", "side", "mu"
 /// Budget ratios in the observation are clipped to [0, this] (and are this without a budget).
 pub const BUDGET_RATIO_CAP: f64 = 4.0;
 
-/// One env of a task.
+/// One env of a task: Gymnasium's `reset` and `step` over a planar rapier world.
+///
+/// ## Action Space
+/// Discrete(4), the paper's: 0 forward (both wheels at half their limit, about 0.53 m/s), 1 turn
+/// left and 2 turn right in place (about 1.42 rad/s), 3 stop. One action lasts `action_dt` (0.1 s)
+/// of `substeps` physics steps.
+///
+/// ## Observation Space
+/// f32, by the task's [`ObservationFrame`] ([`Env::observation_names`] names every component):
+/// * `world` (the paper's, 4 + 4n): `[robot x, y, cos, sin]` then `[x, y, cos, sin]` of each box,
+///   lightest first. No velocities, masses or friction.
+/// * `robot` (4 + 4n): the goal circle's centre in the robot's frame and the robot's heading from
+///   its start heading, then each box's centre and angle in the robot's frame.
+/// * `scene` (drawn scenes; 18 + 10 for one box in a goal region, 17 + 9n for a circle):
+///   - `robot`: x, y, cos, sin in the world (the room is fixed, so this places the walls), forward
+///     speed (m/s) and turn rate (rad/s) as wheel odometry gives them;
+///   - `goal`: a region's centre in the robot's frame and its half width and height; or a
+///     circle's centre in the robot's frame and its radius;
+///   - `floor`: the band line's normal pointing from the slippery band to the rough one (robot's
+///     frame; zero on a floor of one mu), the robot's signed distance from the line along it, the
+///     slippery and the rough mu;
+///   - `budget`: 1 with an energy budget (else 0), the budget over the scene's least energy at the
+///     start, and the budget left over the least energy still needed from here (both clipped to
+///     [0, 4]; 4 without a budget);
+///   - per box, lightest first: its centre (robot's frame), the cos and sin of its angle from the
+///     robot's heading, its mass (kg), its signed distance from the band line (as the robot's), the
+///     mean mu under its footprint, then for a region the vector from its centre to the region's
+///     nearest point (robot's frame), for a circle its distance to the circle's edge, and the budget
+///     left over its own least energy still needed (clipped to [0, 4]).
+///
+/// ## Rewards
+/// The paper's equations ([`RewardRule`]), the terms by name in [`Info`]: friction, R = 10 on
+/// success, -10 on a collision step, `push c(t)` on a step that pushes the box, -1 otherwise; mass,
+/// `R (1 - c(tau))` on success, -10 on a collision step, 0 otherwise. Plus the optional shaping
+/// terms `k (distance to go before - after)` and `k_r (robot's distance to the box before -
+/// after)`; with a budget, the energy shaping (the energy a step wastes, priced by the budget's
+/// tightness: `TaskConfig::energy_shaping`) and `over_budget_reward` on the step that spends more
+/// than the budget.
+///
+/// ## Starting State
+/// The task's layout: fixed starts, turned configurations, or a scene drawn from a distribution
+/// ([`crate::task`]); then each start moved by up to `start_noise`.
+///
+/// ## Episode End
+/// Terminated on success (box 0's centre in the region; exactly one box centre out of the
+/// circle), after more than `max_collisions` collision steps, or on spending more than the energy
+/// budget; truncated after `max_steps` actions.
+///
 pub struct Env {
     /// The task as given (a drawn layout draws `cfg` from it at every reset).
     task: TaskConfig,

@@ -14,6 +14,9 @@ import numpy as np
 from . import _pushwork
 from ._common import budget_rule, config_json, cost_name, to_json, error
 
+# The start noise of evaluation episodes (m and rad), the engine's `task::START_NOISE`.
+START_NOISE: float = _pushwork.START_NOISE
+
 
 class Policy:
     """A trained policy. `Policy(path)` reads a policy file; `Policy.from_json(text)` parses one.
@@ -85,7 +88,7 @@ class Policy:
         kwargs.setdefault("cost", self.cost or "none")
         return PushEnv(config=cfg, **kwargs)
 
-    def evaluate(self, episodes: int = 30, seed: int = 0, start_noise: float = 0.05, edits: Optional[dict] = None,
+    def evaluate(self, episodes: int = 30, seed: int = 0, start_noise: float = START_NOISE, edits: Optional[dict] = None,
                  trajectories: bool = False, budget: Any = None) -> dict:
         """`pushwork eval`: greedy episodes on the policy's task; the report as a dict. `budget` is
         every episode's energy budget, seen by a physics-aware policy (`--budget-rule`: None or
@@ -128,13 +131,14 @@ def evaluate(
     config: Any = None,
     episodes: int = 30,
     seed: int = 0,
-    start_noise: float = 0.05,
+    start_noise: float = START_NOISE,
     edits: Optional[dict] = None,
     budget: Any = None,
 ) -> dict:
     """`pushwork eval`'s greedy episodes and metrics for any policy `act(obs) -> action` (a
     `pushwork.Policy`, a Stable-Baselines3 model's predict, ...): episode i starts from seed
-    `seed + i` (configuration `i mod count` on a turned layout), start noise 0.05, no shaping,
+    `seed + i` (configuration `i mod count` on a turned layout), start noise `START_NOISE` (the
+    engine's, 0.05 m and rad), no shaping,
     every episode with the energy budget `budget` (None: none; "90J", "1.3x" of the scene's least
     energy), whatever budget rule the config trains with. Gives the same numbers as
     `Policy.evaluate` for a pushwork policy."""
