@@ -161,4 +161,16 @@ fn the_steps_refuse_what_does_not_fit() {
     assert!(e.contains("samples"), "{e}");
     let e = coordinator.end_learning().unwrap_err().to_string();
     assert!(e.contains("not over"), "{e}");
+    // Nothing refused above changed the training: finished, it is one update of a trainer that
+    // never saw a bad step.
+    let mut job = Some(job);
+    while let Some(j) = job {
+        let all = coordinator.chunk_gradients(&j, 0..j.chunks()).unwrap();
+        coordinator.apply_minibatch(all).unwrap();
+        job = coordinator.next_minibatch();
+    }
+    coordinator.end_learning().unwrap();
+    let mut reference = r.trainer().unwrap();
+    reference.update().unwrap();
+    assert!(state_of(&coordinator) == state_of(&reference), "the refusals changed the training");
 }

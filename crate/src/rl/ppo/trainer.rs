@@ -596,22 +596,31 @@ impl<E: Environment> Trainer<E> {
     /// The chunks' gradients of the minibatch [`Trainer::next_minibatch`] gave, in chunk order:
     /// summed in that order, the global gradient norm clipped, an Adam step on every network.
     pub fn apply_minibatch(&mut self, results: impl IntoIterator<Item = ChunkResult>) -> Result<(), Error> {
-        let e =
-            self.epochs.as_mut().ok_or_else(|| Error::invalid("apply_minibatch", "no update is learning"))?;
+        let results: Vec<ChunkResult> = results.into_iter().collect();
+        let e = self.epochs.as_mut().ok_or_else(|| Error::invalid("apply_minibatch", "no update is learning"))?;
         let m = e.next.ok_or_else(|| Error::invalid("apply_minibatch", "no minibatch was given out"))?;
         let grads = &mut e.grads;
+        // Checked whole before anything is summed: a refused minibatch changes nothing.
+        if results.iter().any(|r| {
+            r.grad_actor.len() != grads.actor.len()
+                || r.grad_critic.len() != grads.critic.len()
+                || r.grad_cost.len() != grads.cost.len()
+        }) {
+            return Err(Error::invalid("apply_minibatch", "a chunk's gradients do not fit the networks"));
+        }
+        let samples: usize = results.iter().map(|r| r.samples).sum();
+        if samples != self.state.config.minibatch_size {
+            return Err(Error::invalid(
+                "apply_minibatch",
+                format!("the chunks cover {samples} samples, not the minibatch's {}", self.state.config.minibatch_size),
+            ));
+        }
         grads.actor.iter_mut().for_each(|g| *g = 0.0);
         grads.critic.iter_mut().for_each(|g| *g = 0.0);
         grads.cost.iter_mut().for_each(|g| *g = 0.0);
-        let (mut kl, mut samples) = (0.0, 0);
+        let mut kl = 0.0;
         let sums = &mut e.sums;
-        for r in results {
-            if r.grad_actor.len() != grads.actor.len()
-                || r.grad_critic.len() != grads.critic.len()
-                || r.grad_cost.len() != grads.cost.len()
-            {
-                return Err(Error::invalid("apply_minibatch", "a chunk's gradients do not fit the networks"));
-            }
+        for r in &results {
             for (g, x) in grads.actor.iter_mut().zip(&r.grad_actor) {
                 *g += x;
             }
@@ -629,16 +638,6 @@ impl<E: Environment> Trainer<E> {
             sums.clipfrac += r.clipfrac;
             sums.count += r.samples;
             kl += r.kl;
-            samples += r.samples;
-        }
-        if samples != self.state.config.minibatch_size {
-            return Err(Error::invalid(
-                "apply_minibatch",
-                format!(
-                    "the chunks cover {samples} samples, not the minibatch's {}",
-                    self.state.config.minibatch_size
-                ),
-            ));
         }
         let state = &mut self.state;
         let cfg = &state.config;
