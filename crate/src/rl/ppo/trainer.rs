@@ -597,7 +597,8 @@ impl<E: Environment> Trainer<E> {
     /// summed in that order, the global gradient norm clipped, an Adam step on every network.
     pub fn apply_minibatch(&mut self, results: impl IntoIterator<Item = ChunkResult>) -> Result<(), Error> {
         let results: Vec<ChunkResult> = results.into_iter().collect();
-        let e = self.epochs.as_mut().ok_or_else(|| Error::invalid("apply_minibatch", "no update is learning"))?;
+        let e =
+            self.epochs.as_mut().ok_or_else(|| Error::invalid("apply_minibatch", "no update is learning"))?;
         let m = e.next.ok_or_else(|| Error::invalid("apply_minibatch", "no minibatch was given out"))?;
         let grads = &mut e.grads;
         // Checked whole before anything is summed: a refused minibatch changes nothing.
@@ -612,7 +613,10 @@ impl<E: Environment> Trainer<E> {
         if samples != self.state.config.minibatch_size {
             return Err(Error::invalid(
                 "apply_minibatch",
-                format!("the chunks cover {samples} samples, not the minibatch's {}", self.state.config.minibatch_size),
+                format!(
+                    "the chunks cover {samples} samples, not the minibatch's {}",
+                    self.state.config.minibatch_size
+                ),
             ));
         }
         grads.actor.iter_mut().for_each(|g| *g = 0.0);
