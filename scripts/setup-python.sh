@@ -23,12 +23,12 @@ setup_python() {
     local base
     base="$(command -v python3 || true)"
     if [ -z "$base" ] || ! "$base" -c 'import sys; assert sys.version_info >= (3, 9)'; then
-      echo "setup_python: needs python3 >= 3.9 on PATH" >&2
+      echo "setup_python: needs python3 >= 3.9 on PATH (Debian: apt-get install python3 python3-venv; elsewhere python.org's installer)" >&2
       return 1
     fi
     echo "setup_python: creating $venv"
     rm -rf "$venv"
-    "$base" -m venv "$venv" || return 1
+    "$base" -m venv "$venv" || { echo "setup_python: python3 -m venv failed (Debian: apt-get install python3-venv)" >&2; return 1; }
   fi
   local pins=("${PUSHWORK_PY_PINS[@]}")
   [ "${PUSHWORK_PY_NO_RAY:-0}" = 1 ] || pins+=("$PUSHWORK_PY_RAY_PIN")
