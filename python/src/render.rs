@@ -5,7 +5,7 @@
 //! band under it), the boxes (the heaviest darker) and the robot with its heading. No text.
 
 use pushwork::palette::{
-    Band, Rgb, BOX, GOAL, HEADING, HEAVY_BOX, INK as OUTLINE, OBSTACLE, ROBOT, ROBOT_PATH, ROBOT_RIM, WALL,
+    Band, Rgb, BOX, GOAL, HEADING, HEAVY_BOX, INK, OBSTACLE, ROBOT, ROBOT_PATH, ROBOT_RIM, WALL,
 };
 use pushwork::task::{Goal, TaskConfig};
 
@@ -174,7 +174,7 @@ pub fn draw(env: &pushwork::env::Env, width: usize, height: usize, paths: bool) 
         c.line(room[k], room[(k + 1) % 4], 3.0, WALL);
     }
     for ob in &cfg.obstacles {
-        c.rect((ob.pose.x, ob.pose.y, ob.pose.angle), (ob.size_x, ob.size_y), OBSTACLE, OUTLINE, 1.5);
+        c.rect((ob.pose.x, ob.pose.y, ob.pose.angle), (ob.size_x, ob.size_y), OBSTACLE, INK, 1.5);
     }
     // The goal, dashed.
     match cfg.goal {
@@ -225,7 +225,7 @@ pub fn draw(env: &pushwork::env::Env, width: usize, height: usize, paths: bool) 
     for (i, b) in cfg.boxes.iter().enumerate() {
         let (p, a) = world.box_pose(i);
         let fill = if cfg.boxes.len() > 1 && b.mass == heaviest { HEAVY_BOX } else { BOX };
-        c.rect((p.x, p.y, a), (b.size_x, b.size_y), fill, OUTLINE, 1.5);
+        c.rect((p.x, p.y, a), (b.size_x, b.size_y), fill, INK, 1.5);
     }
     let (p, h) = world.robot_pose();
     let rad = cfg.robot.radius * c.scale;
