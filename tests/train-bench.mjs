@@ -6,7 +6,8 @@
 //       swapped), at the pane's budget; default 200000 steps
 //   node train-bench.mjs [budget J] [steps]           a fresh policy under an energy budget
 //       (PPO-Lagrangian), default 130 J, 600000 steps
-// WORKERS=N trains on N workers (default: the lab's default, every core but one).
+// WORKERS=N trains on N workers (default: the lab's default, every core but one); EPISODES=N
+// evaluates N greedy episodes per pane (default 100: 30 leave about +-0.07 on a success rate).
 import { spawn } from 'node:child_process';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -56,9 +57,9 @@ try {
   server.kill();
 }
 
-/** Both panes' policies, 30 greedy episodes in the lab's evaluation worker: its report line. */
+/** Both panes' policies, EPISODES greedy episodes in the lab's evaluation worker: its report line. */
 async function evaluate(page) {
-  await page.fill('#eval-episodes', '30');
+  await page.fill('#eval-episodes', process.env.EPISODES || '100');
   await page.$eval('#eval-status', (el) => { el.textContent = ''; });
   await page.click('#evaluate');
   await page.waitForFunction(() => /greedy episodes each/.test(document.getElementById('eval-status').textContent), null, { timeout: 300000 });
