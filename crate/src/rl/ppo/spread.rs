@@ -125,21 +125,22 @@ impl<'a> Reader<'a> {
         Ok(n as usize)
     }
     fn f32s_into(&mut self, field: &str, out: &mut [f32]) -> Result<(), Error> {
-        let n = self.len(field, Some(out.len()), 4)?;
-        let bytes = self.take(4 * n, field)?;
-        for (x, b) in out.iter_mut().zip(bytes.chunks_exact(4)) {
-            *x = f32::from_le_bytes(b.try_into().expect("4 bytes"));
-        }
-        Ok(())
+        self.len(field, Some(out.len()), 4)?;
+        self.f32s_raw(field, out)
     }
     fn f32s(&mut self, field: &str, expected: Option<usize>) -> Result<Vec<f32>, Error> {
         let n = self.len(field, expected, 4)?;
         let mut v = vec![0.0; n];
-        let bytes = self.take(4 * n, field)?;
-        for (x, b) in v.iter_mut().zip(bytes.chunks_exact(4)) {
+        self.f32s_raw(field, &mut v)?;
+        Ok(v)
+    }
+    /// Fills `out` from the next `4 * out.len()` bytes (the length already read).
+    fn f32s_raw(&mut self, field: &str, out: &mut [f32]) -> Result<(), Error> {
+        let bytes = self.take(4 * out.len(), field)?;
+        for (x, b) in out.iter_mut().zip(bytes.chunks_exact(4)) {
             *x = f32::from_le_bytes(b.try_into().expect("4 bytes"));
         }
-        Ok(v)
+        Ok(())
     }
     fn u32s(&mut self, field: &str, expected: Option<usize>) -> Result<Vec<u32>, Error> {
         let n = self.len(field, expected, 4)?;
