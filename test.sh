@@ -46,6 +46,8 @@ stage_rust() {
 stage_wasm() {
     setup_rust
     setup_wasm_tools
+    # The embed page's tests (embed.test.mjs) drive Chromium.
+    setup_chromium
     setup_node_packages
     echo "== clippy for wasm32 (the facade)"
     cargo clippy --locked --target wasm32-unknown-unknown -p pushwork --lib --tests --release -- -D warnings

@@ -350,3 +350,58 @@ fn the_robot_frame_observation_is_the_same_for_every_turn_of_the_scene() {
     }
     assert!(env.obs()[4] < before[4] - 0.1, "{:?} -> {:?}", before, env.obs());
 }
+
+/// The energy still needed to finish, as `Env::energy_to_go` gives it after each step, against
+/// the solve from where the boxes stand: with no budget the env solves it only when asked, with a
+/// budget after every step that moves a box (its observation reads it).
+#[test]
+fn energy_to_go_is_solved_from_where_the_boxes_are_budget_or_not() {
+    use pushwork::task::{energy_to_go, BudgetRule};
+    for (task, budget) in
+        [("friction", None), ("mass-near", None), ("friction", Some(2.0)), ("mass-near", Some(3.0))]
+    {
+        let mut cfg = TaskConfig::named(task).unwrap();
+        if let Some(f) = budget {
+            cfg.budget = BudgetRule::Factor { factor: f };
+        }
+        let mut env = Env::new(cfg, CostVariant::PushingRunning).unwrap();
+        let mut rng = EnvRng::seed_from_u64(41);
+        let (mut moved, mut checked) = (0, 0);
+        for episode in 0..4 {
+            env.reset(episode).unwrap();
+            let start = env.energy_to_go();
+            assert_eq!(start.to_bits(), env.least_energy().to_bits());
+            loop {
+                // Forward half the time, so that the robot reaches a box.
+                let action = if rng.next_u32() % 2 == 0 { 0 } else { (rng.next_u32() % 4) as i64 };
+                let over = {
+                    let s = env.step(action).unwrap();
+                    s.terminated || s.truncated
+                };
+                let world = env.world().unwrap();
+                let fps: Vec<_> = (0..world.box_count()).map(|i| world.footprint(i)).collect();
+                let want = energy_to_go(env.config(), &fps);
+                let got = env.energy_to_go();
+                assert_eq!(
+                    got.to_bits(),
+                    want.to_bits(),
+                    "{task} {budget:?} episode {episode}: {got} against {want}"
+                );
+                checked += 1;
+                if got != start {
+                    moved += 1;
+                }
+                if over {
+                    break;
+                }
+            }
+        }
+        // Whatever is pushed in mass-near under a budget, the light box's energy to go is the
+        // least and stays.
+        let changes = budget.is_none() || task == "friction";
+        assert!(
+            checked > 100 && (!changes || moved > 10),
+            "{task} {budget:?}: {moved} of {checked} steps changed it"
+        );
+    }
+}

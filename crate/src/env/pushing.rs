@@ -107,9 +107,12 @@ pub struct Env {
     least: f64,
     box_least: [f64; MAX_BOXES],
     /// The least energy still needed from where the boxes are now (J), and each box's: kept up to
-    /// date after every step that moves a box.
+    /// date after every step that moves a box while an episode has a budget (its observation and
+    /// shaping read them), else marked stale and solved only when asked for (`energy_to_go`).
+    /// Solving them every step was 18% of a training run of the paper's grid (`perf record`).
     to_go: f64,
     box_to_go: [f64; MAX_BOXES],
+    to_go_stale: bool,
 }
 
 impl Env {
@@ -144,6 +147,7 @@ impl Env {
             box_least: [f64::NAN; MAX_BOXES],
             to_go: f64::NAN,
             box_to_go: [f64::NAN; MAX_BOXES],
+            to_go_stale: false,
         };
         env.heaviest = *env.order.last().unwrap_or(&0);
         Ok(env)
@@ -245,26 +249,18 @@ impl Env {
     /// The least pushing energy still needed to reach the goal from where the boxes are (J; 0
     /// before the first reset): see [`crate::task::energy_to_go`].
     pub fn energy_to_go(&self) -> f64 {
-        if self.world.is_some() {
-            self.to_go
-        } else {
-            0.0
+        match &self.world {
+            Some(w) if self.to_go_stale => scene_to_go(&self.cfg, w).0,
+            Some(_) => self.to_go,
+            None => 0.0,
         }
     }
 
     /// Recomputes the least energies still needed from where the boxes are.
     fn update_to_go(&mut self) {
         let Some(w) = &self.world else { return };
-        let (fps, n) = footprints(w);
-        for i in 0..n {
-            self.box_to_go[i] = box_energy_to_go(&self.cfg, &fps[..n], i);
-        }
-        // A goal region's energy to go is box 0's (the same solve: computed once, it halved the
-        // time the scene observation costs a friction training, `perf record`).
-        self.to_go = match self.cfg.goal {
-            Goal::Region { .. } if n > 0 => self.box_to_go[0],
-            _ => energy_to_go(&self.cfg, &fps[..n]),
-        };
+        (self.to_go, self.box_to_go) = scene_to_go(&self.cfg, w);
+        self.to_go_stale = false;
     }
 
     /// The episode so far.
@@ -345,7 +341,6 @@ impl Env {
         }
         let n = boxes.len();
         self.world = Some(World::new(&self.scene, &robot, &boxes));
-        self.box_to_go = [f64::NAN; MAX_BOXES];
         self.update_to_go();
         self.least = self.to_go;
         self.box_least = self.box_to_go;
@@ -522,9 +517,15 @@ impl Env {
             return Err(Error::EpisodeOver);
         }
         let m = self.measure(action);
+        // The energy to go before the step (for the budget's shaping, which has a budget: then
+        // it is never stale).
         let to_go_before = self.to_go;
         if m.moved {
-            self.update_to_go();
+            if self.budget.is_some() {
+                self.update_to_go();
+            } else {
+                self.to_go_stale = true;
+            }
         }
         self.steps += 1;
         if m.collision {
@@ -761,6 +762,22 @@ pub fn observation_names(cfg: &TaskConfig) -> Vec<String> {
 }
 
 /// The footprints of a world's boxes (the first `n` of the array), without allocating.
+/// The least energy still needed from where the boxes of `world` are (J), and each box's.
+fn scene_to_go(cfg: &TaskConfig, world: &World) -> (f64, [f64; MAX_BOXES]) {
+    let (fps, n) = footprints(world);
+    let mut each = [f64::NAN; MAX_BOXES];
+    for (i, e) in each.iter_mut().enumerate().take(n) {
+        *e = box_energy_to_go(cfg, &fps[..n], i);
+    }
+    // A goal region's energy to go is box 0's (the same solve: computed once, it halved the time
+    // the scene observation costs a friction training, `perf record`).
+    let all = match cfg.goal {
+        Goal::Region { .. } if n > 0 => each[0],
+        _ => energy_to_go(cfg, &fps[..n]),
+    };
+    (all, each)
+}
+
 fn footprints(world: &World) -> ([Footprint; MAX_BOXES], usize) {
     let mut fps = [Footprint { centre: DVec2::ZERO, angle: 0.0, half_x: 0.0, half_y: 0.0 }; MAX_BOXES];
     let n = world.box_count();
