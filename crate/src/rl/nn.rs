@@ -67,6 +67,79 @@ pub fn axpy(y: &mut [f32], a: f32, x: &[f32]) {
     }
 }
 
+/// Output columns a dense layer keeps in registers at a time ([`layer_forward`], [`layer_grads`]).
+const TILE: usize = 16;
+
+/// A dense layer without its activation: `out[i] = bias + sum_j x[i][j] w[j]` for each row `i`
+/// of `x` (rows of `ni` inputs; `w` row `j` holds input `j`'s weights to every output). Each
+/// output is summed over `j` in order, as `axpy` row by row would (the same bits); a tile of
+/// outputs stays in registers across the inputs, one load per product where the row-by-row form
+/// took two loads and a store (`Mlp::forward` 1.4x faster in a training run, `perf record`).
+fn layer_forward(x: &[f32], ni: usize, w: &[f32], bias: &[f32], out: &mut [f32]) {
+    let no = bias.len();
+    let full = no / TILE * TILE;
+    for (xi, yi) in x.chunks_exact(ni).zip(out.chunks_exact_mut(no)) {
+        for c in (0..full).step_by(TILE) {
+            let mut acc = [0.0f32; TILE];
+            acc.copy_from_slice(&bias[c..c + TILE]);
+            for (j, &xj) in xi.iter().enumerate() {
+                let row = &w[j * no + c..j * no + c + TILE];
+                for k in 0..TILE {
+                    acc[k] += xj * row[k];
+                }
+            }
+            yi[c..c + TILE].copy_from_slice(&acc);
+        }
+        if full < no {
+            yi[full..].copy_from_slice(&bias[full..]);
+            for (j, &xj) in xi.iter().enumerate() {
+                axpy(&mut yi[full..], xj, &w[j * no + full..(j + 1) * no]);
+            }
+        }
+    }
+}
+
+/// A dense layer's parameter gradients over a batch: `gw[j] += sum_i x[i][j] dy[i]` and
+/// `gb += sum_i dy[i]`, each element summed over the rows `i` in order, as `axpy` row by row would
+/// (the same bits), with a tile of columns in registers across the rows.
+fn layer_grads(x: &[f32], dy: &[f32], gw: &mut [f32], gb: &mut [f32]) {
+    let no = gb.len();
+    let ni = gw.len() / no.max(1);
+    let n = dy.len() / no.max(1);
+    let full = no / TILE * TILE;
+    for c in (0..full).step_by(TILE) {
+        let mut acc = [0.0f32; TILE];
+        acc.copy_from_slice(&gb[c..c + TILE]);
+        for d in dy.chunks_exact(no) {
+            let d = &d[c..c + TILE];
+            for k in 0..TILE {
+                acc[k] += d[k];
+            }
+        }
+        gb[c..c + TILE].copy_from_slice(&acc);
+        for j in 0..ni {
+            let g = &mut gw[j * no + c..j * no + c + TILE];
+            acc.copy_from_slice(g);
+            for (xi, d) in x.chunks_exact(ni).zip(dy.chunks_exact(no)) {
+                let (xj, d) = (xi[j], &d[c..c + TILE]);
+                for k in 0..TILE {
+                    acc[k] += xj * d[k];
+                }
+            }
+            g.copy_from_slice(&acc);
+        }
+    }
+    if full < no {
+        for i in 0..n {
+            let d = &dy[i * no + full..(i + 1) * no];
+            axpy(&mut gb[full..], 1.0, d);
+            for j in 0..ni {
+                axpy(&mut gw[j * no + full..(j + 1) * no], x[i * ni + j], d);
+            }
+        }
+    }
+}
+
 /// A multilayer perceptron: linear layers with tanh between them and a linear output.
 /// Parameters live in one flat vector: per layer the weights (inputs x outputs, row-major: row j
 /// holds input j's weights to every output, so a layer is a sum of scaled rows, free of the
@@ -134,10 +207,8 @@ impl Mlp {
             let bias = &self.params[off + ni * no..off + ni * no + no];
             off += ni * no + no;
             b.clear();
-            b.extend_from_slice(bias);
-            for (j, x) in a.iter().enumerate() {
-                axpy(b, *x, &w[j * no..(j + 1) * no]);
-            }
+            b.resize(no, 0.0);
+            layer_forward(a, ni, w, bias, b);
             if l + 1 < layers {
                 b.iter_mut().for_each(|y| *y = tanh(*y));
             }
@@ -164,16 +235,9 @@ impl Mlp {
             let (input, output) = (&prev[l], &mut next[0]);
             output.clear();
             output.resize(n * no, 0.0);
-            for i in 0..n {
-                let xi = &input[i * ni..(i + 1) * ni];
-                let yi = &mut output[i * no..(i + 1) * no];
-                yi.copy_from_slice(bias);
-                for (j, x) in xi.iter().enumerate() {
-                    axpy(yi, *x, &w[j * no..(j + 1) * no]);
-                }
-                if l + 1 < layers {
-                    yi.iter_mut().for_each(|y| *y = tanh(*y));
-                }
+            layer_forward(input, ni, w, bias, output);
+            if l + 1 < layers {
+                output.iter_mut().for_each(|y| *y = tanh(*y));
             }
         }
         &tape.acts[layers]
@@ -195,14 +259,7 @@ impl Mlp {
             let (gw, gb) = grad[off..off + ni * no + no].split_at_mut(ni * no);
             let input = &acts[l];
             // grad_a holds d loss / d (pre-activation) of layer l's output.
-            for i in 0..n {
-                let dy = &grad_a[i * no..(i + 1) * no];
-                let xi = &input[i * ni..(i + 1) * ni];
-                axpy(gb, 1.0, dy);
-                for (j, x) in xi.iter().enumerate() {
-                    axpy(&mut gw[j * no..(j + 1) * no], *x, dy);
-                }
-            }
+            layer_grads(&input[..n * ni], &grad_a[..n * no], gw, gb);
             if l == 0 {
                 break;
             }
@@ -449,5 +506,47 @@ mod tests {
         assert!(bad.validate("actor").is_err());
         bad.params.pop();
         assert!(bad.validate("actor").is_err());
+    }
+
+    /// The tiled layer kernels against the row-by-row sums they replace, bit for bit: widths
+    /// below, at and above a tile, and not multiples of it; values of mixed sign and scale.
+    #[test]
+    fn tiled_layers_give_the_row_by_row_sums_bit_for_bit() {
+        let mut rng = SeededRng::seed_from_u64(77);
+        let mut r = |scale: f32| scale * (2.0 * uniform(&mut rng) as f32 - 1.0);
+        for (n, ni, no) in [(1, 8, 64), (7, 5, 3), (128, 64, 64), (9, 37, 16), (33, 16, 45), (4, 3, 1)] {
+            let x: Vec<f32> = (0..n * ni).map(|k| r(if k % 5 == 0 { 30.0 } else { 1.0 })).collect();
+            let w: Vec<f32> = (0..ni * no).map(|_| r(0.7)).collect();
+            let bias: Vec<f32> = (0..no).map(|_| r(0.1)).collect();
+            let dy: Vec<f32> = (0..n * no).map(|k| r(if k % 7 == 0 { 1e3 } else { 1e-2 })).collect();
+            let mut want = vec![0.0f32; n * no];
+            for i in 0..n {
+                let yi = &mut want[i * no..(i + 1) * no];
+                yi.copy_from_slice(&bias);
+                for j in 0..ni {
+                    axpy(yi, x[i * ni + j], &w[j * no..(j + 1) * no]);
+                }
+            }
+            let mut got = vec![f32::NAN; n * no];
+            layer_forward(&x, ni, &w, &bias, &mut got);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "forward {n}x{ni}->{no}");
+            let start: Vec<f32> = (0..ni * no + no).map(|_| r(0.5)).collect();
+            let mut want = start.clone();
+            {
+                let (gw, gb) = want.split_at_mut(ni * no);
+                for i in 0..n {
+                    let d = &dy[i * no..(i + 1) * no];
+                    axpy(gb, 1.0, d);
+                    for j in 0..ni {
+                        axpy(&mut gw[j * no..(j + 1) * no], x[i * ni + j], d);
+                    }
+                }
+            }
+            let mut got = start.clone();
+            let (gw, gb) = got.split_at_mut(ni * no);
+            layer_grads(&x, &dy, gw, gb);
+            assert_eq!(bits(&got), bits(&want), "gradients {n}x{ni}->{no}");
+        }
     }
 }
