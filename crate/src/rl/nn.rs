@@ -67,36 +67,49 @@ pub fn axpy(y: &mut [f32], a: f32, x: &[f32]) {
     }
 }
 
-/// Output columns a dense layer keeps in registers at a time ([`layer_forward`], [`layer_grads`]).
-const TILE: usize = 16;
+/// The widths of the column tiles a dense layer is summed in, widest first: a layer of 64 outputs
+/// is four tiles of 16, one of 4 outputs a tile of 4, one of 1 (a value) a tile of 1.
+const TILES: [usize; 3] = [16, 4, 1];
+
+/// The column tiles `(start, width)` of a layer of `no` outputs.
+fn tiles(no: usize) -> impl Iterator<Item = (usize, usize)> {
+    let mut c = 0;
+    core::iter::from_fn(move || {
+        let t = *TILES.iter().find(|&&t| c + t <= no)?;
+        c += t;
+        Some((c - t, t))
+    })
+}
 
 /// A dense layer without its activation: `out[i] = bias + sum_j x[i][j] w[j]` for each row `i`
 /// of `x` (rows of `ni` inputs; `w` row `j` holds input `j`'s weights to every output). Each
 /// output is summed over `j` in order, as `axpy` row by row would (the same bits); a tile of
 /// outputs stays in registers across the inputs, one load per product where the row-by-row form
-/// took two loads and a store (`Mlp::forward` 1.4x faster in a training run, `perf record`).
+/// took two loads and a store.
 fn layer_forward(x: &[f32], ni: usize, w: &[f32], bias: &[f32], out: &mut [f32]) {
     let no = bias.len();
-    let full = no / TILE * TILE;
     for (xi, yi) in x.chunks_exact(ni).zip(out.chunks_exact_mut(no)) {
-        for c in (0..full).step_by(TILE) {
-            let mut acc = [0.0f32; TILE];
-            acc.copy_from_slice(&bias[c..c + TILE]);
-            for (j, &xj) in xi.iter().enumerate() {
-                let row = &w[j * no + c..j * no + c + TILE];
-                for k in 0..TILE {
-                    acc[k] += xj * row[k];
-                }
-            }
-            yi[c..c + TILE].copy_from_slice(&acc);
-        }
-        if full < no {
-            yi[full..].copy_from_slice(&bias[full..]);
-            for (j, &xj) in xi.iter().enumerate() {
-                axpy(&mut yi[full..], xj, &w[j * no + full..(j + 1) * no]);
+        for (c, t) in tiles(no) {
+            match t {
+                16 => forward_tile::<16>(xi, w, no, c, bias, yi),
+                4 => forward_tile::<4>(xi, w, no, c, bias, yi),
+                _ => forward_tile::<1>(xi, w, no, c, bias, yi),
             }
         }
     }
+}
+
+#[inline(always)]
+fn forward_tile<const T: usize>(xi: &[f32], w: &[f32], no: usize, c: usize, bias: &[f32], yi: &mut [f32]) {
+    let mut acc = [0.0f32; T];
+    acc.copy_from_slice(&bias[c..c + T]);
+    for (j, &xj) in xi.iter().enumerate() {
+        let row = &w[j * no + c..j * no + c + T];
+        for k in 0..T {
+            acc[k] += xj * row[k];
+        }
+    }
+    yi[c..c + T].copy_from_slice(&acc);
 }
 
 /// A dense layer's parameter gradients over a batch: `gw[j] += sum_i x[i][j] dy[i]` and
@@ -104,39 +117,37 @@ fn layer_forward(x: &[f32], ni: usize, w: &[f32], bias: &[f32], out: &mut [f32])
 /// (the same bits), with a tile of columns in registers across the rows.
 fn layer_grads(x: &[f32], dy: &[f32], gw: &mut [f32], gb: &mut [f32]) {
     let no = gb.len();
-    let ni = gw.len() / no.max(1);
-    let n = dy.len() / no.max(1);
-    let full = no / TILE * TILE;
-    for c in (0..full).step_by(TILE) {
-        let mut acc = [0.0f32; TILE];
-        acc.copy_from_slice(&gb[c..c + TILE]);
-        for d in dy.chunks_exact(no) {
-            let d = &d[c..c + TILE];
-            for k in 0..TILE {
-                acc[k] += d[k];
-            }
-        }
-        gb[c..c + TILE].copy_from_slice(&acc);
-        for j in 0..ni {
-            let g = &mut gw[j * no + c..j * no + c + TILE];
-            acc.copy_from_slice(g);
-            for (xi, d) in x.chunks_exact(ni).zip(dy.chunks_exact(no)) {
-                let (xj, d) = (xi[j], &d[c..c + TILE]);
-                for k in 0..TILE {
-                    acc[k] += xj * d[k];
-                }
-            }
-            g.copy_from_slice(&acc);
+    for (c, t) in tiles(no) {
+        match t {
+            16 => grads_tile::<16>(x, dy, no, c, gw, gb),
+            4 => grads_tile::<4>(x, dy, no, c, gw, gb),
+            _ => grads_tile::<1>(x, dy, no, c, gw, gb),
         }
     }
-    if full < no {
-        for i in 0..n {
-            let d = &dy[i * no + full..(i + 1) * no];
-            axpy(&mut gb[full..], 1.0, d);
-            for j in 0..ni {
-                axpy(&mut gw[j * no + full..(j + 1) * no], x[i * ni + j], d);
+}
+
+#[inline(always)]
+fn grads_tile<const T: usize>(x: &[f32], dy: &[f32], no: usize, c: usize, gw: &mut [f32], gb: &mut [f32]) {
+    let ni = gw.len() / no;
+    let mut acc = [0.0f32; T];
+    acc.copy_from_slice(&gb[c..c + T]);
+    for d in dy.chunks_exact(no) {
+        let d = &d[c..c + T];
+        for k in 0..T {
+            acc[k] += d[k];
+        }
+    }
+    gb[c..c + T].copy_from_slice(&acc);
+    for j in 0..ni {
+        let g = &mut gw[j * no + c..j * no + c + T];
+        acc.copy_from_slice(g);
+        for (xi, d) in x.chunks_exact(ni).zip(dy.chunks_exact(no)) {
+            let (xj, d) = (xi[j], &d[c..c + T]);
+            for k in 0..T {
+                acc[k] += xj * d[k];
             }
         }
+        g.copy_from_slice(&acc);
     }
 }
 
