@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds pkg/ as a publishable npm package: the wasm-pack web build (release, without wasm-pack's
-# own wasm-opt), rapier's soft-body, multibody and voxel code removed (scripts/wasm-snip.mjs) and
+# own wasm-opt), rapier's code of soft bodies, joints and unused shapes removed (scripts/wasm-snip.mjs) and
 # binaryen's wasm-opt from npm (both cached, scripts/wasm-opt.sh), a check that the optimised module
 # loads and gives the golden digests, then the package around it: package.json
 # with an `exports` map, the Node entry (pushwork/node), README, LICENSE and the shipped policies

@@ -1,13 +1,17 @@
 // Removes from the wasm module the code of rapier features the world never creates: soft bodies,
-// multibody joints and voxel shapes (421 kB of the 1.91 MB module; docs/benchmarks.md).
+// multibody and impulse joints, and the shapes other than cuboids and balls (voxels, height
+// fields, polylines, triangle meshes, capsules, convex polygons, half-spaces and the composite
+// shapes' dispatch). After wasm-opt, the joints and shapes took 147 kB beyond what the soft bodies,
+// multibodies and voxels took (421 kB), measured in docs/benchmarks.md.
 //
 //   node scripts/wasm-snip.mjs IN.wasm OUT.wasm     (IN: wasm-pack's output, with its name section)
 //
 // rapier2d 0.36 has no cargo feature that leaves them out, and `PhysicsPipeline::step` reaches
-// them (it walks the soft-body set, the multibody set and parry's shape dispatch every step), so
-// no linker or wasm-opt pass can tell that they never run. crate/src/sim/world.rs, where every
-// call into rapier lives, never creates a soft body, a multibody joint or a voxel shape, so the
-// code that works on them never runs; the code that only walks their (empty) sets does.
+// them (it walks the soft-body set, the multibody and impulse-joint sets and parry's shape
+// dispatch every step), so no linker or wasm-opt pass can tell that they never run.
+// crate/src/sim/world.rs, where every call into rapier lives, creates cuboid and ball colliders
+// and no joint, soft body or other shape, so the code that works on them never runs; the code that
+// only walks their (empty) sets does.
 //
 // So: (1) the candidates are the functions whose names belong to those features; (2) a copy of the
 // module is instrumented (a call at the entry of every function) and run through a workload of
@@ -15,7 +19,9 @@
 // policies (`coverageWorkload` below), which also checks the golden digests; (3) every candidate
 // that ran is kept, the others get the body `unreachable`, and the wasm-opt that follows
 // (scripts/wasm-opt.sh) drops them with everything only they called. The tests of the optimised
-// module (tests/*.test.mjs, the package build's digests) run on the result.
+// module (tests/*.test.mjs, the package build's digests) run on the result. Code that can run in
+// a scene of cuboids and balls however rarely (continuous collision, shape casts, GJK) is never a
+// candidate, whether or not the workload reached it.
 import { readFileSync, readdirSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
@@ -24,8 +30,8 @@ const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const binaryen = (await import(pathToFileURL(path.join(ROOT, 'tests/node_modules/binaryen/index.js')))).default;
 
 /** A function of the features the world never creates: a rapier2d or parry2d item of soft bodies,
- * multibody joints or voxel shapes (its name, generic arguments included, says so). */
-export const isFeature = (name) => /rapier2d|parry2d/.test(name) && /soft|Soft|multibody|Multibody|voxel|Voxel/.test(name);
+ * joints, or shapes other than cuboids and balls (its name, generic arguments included, says so). */
+export const isFeature = (name) => /rapier2d|parry2d/.test(name) && /soft|Soft|multibody|Multibody|voxel|Voxel|[Jj]oint|HeightField|heightfield|Polyline|polyline|TriMesh|trimesh|Capsule|capsule|ConvexPolygon|convex_polygon|HalfSpace|halfspace|composite_shape|CompositeShape/.test(name);
 
 const GOLDEN = { friction: 'f2665cf197d585b1', mass: '19a96dd3aa1690bd' };
 const FEATURE_FLAGS = (F) => F.SIMD128 | F.BulkMemory | F.SignExt | F.NontrappingFPToInt | F.MutableGlobals | F.Multivalue | F.ReferenceTypes;
@@ -147,7 +153,7 @@ export async function snip(inPath, outPath, glue) {
   const m = read(bytes);
   const fns = definedFunctions(m);
   const candidates = fns.filter(([, info]) => isFeature(info.name)).length;
-  if (candidates === 0) throw new Error(`wasm-snip: no function of ${inPath} names a soft-body, multibody or voxel feature (no name section?)`);
+  if (candidates === 0) throw new Error(`wasm-snip: no function of ${inPath} names a soft-body, joint or shape feature (no name section?)`);
   const hits = await coverage(instrument(bytes), glue);
   let snipped = 0, kept = 0;
   fns.forEach(([f, info], k) => {
@@ -175,5 +181,5 @@ if (process.argv[1] && path.resolve(process.argv[1]) === fileURLToPath(import.me
   }
   const glue = path.join(path.dirname(path.resolve(inPath)), 'pushwork.js');
   const r = await snip(inPath, outPath, glue);
-  console.log(`wasm-snip: ${r.functions} functions, ${r.ran} ran in the workload; of the ${r.candidates} of soft bodies, multibodies and voxels ${r.snipped} removed, ${r.kept} kept (they ran)`);
+  console.log(`wasm-snip: ${r.functions} functions, ${r.ran} ran in the workload; of the ${r.candidates} of soft bodies, joints and unused shapes ${r.snipped} removed, ${r.kept} kept (they ran)`);
 }
