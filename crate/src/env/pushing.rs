@@ -109,7 +109,7 @@ pub struct Env {
     /// The least energy still needed from where the boxes are now (J), and each box's: kept up to
     /// date after every step that moves a box while an episode has a budget (its observation and
     /// shaping read them), else marked stale and solved only when asked for (`energy_to_go`).
-    /// Solving them every step was 18% of a training run of the paper's grid (`perf record`).
+    /// Solving them every step was a fifth of a grid cell's training (`perf record`).
     to_go: f64,
     box_to_go: [f64; MAX_BOXES],
     to_go_stale: bool,
@@ -517,8 +517,8 @@ impl Env {
             return Err(Error::EpisodeOver);
         }
         let m = self.measure(action);
-        // The energy to go before the step (for the budget's shaping, which has a budget: then
-        // it is never stale).
+        // The energy to go before the step, read only by the budget's shaping, so never stale
+        // when read.
         let to_go_before = self.to_go;
         if m.moved {
             if self.budget.is_some() {
@@ -761,7 +761,6 @@ pub fn observation_names(cfg: &TaskConfig) -> Vec<String> {
     names
 }
 
-/// The footprints of a world's boxes (the first `n` of the array), without allocating.
 /// The least energy still needed from where the boxes of `world` are (J), and each box's.
 fn scene_to_go(cfg: &TaskConfig, world: &World) -> (f64, [f64; MAX_BOXES]) {
     let (fps, n) = footprints(world);
@@ -778,6 +777,7 @@ fn scene_to_go(cfg: &TaskConfig, world: &World) -> (f64, [f64; MAX_BOXES]) {
     (all, each)
 }
 
+/// The footprints of a world's boxes (the first `n` of the array), without allocating.
 fn footprints(world: &World) -> ([Footprint; MAX_BOXES], usize) {
     let mut fps = [Footprint { centre: DVec2::ZERO, angle: 0.0, half_x: 0.0, half_y: 0.0 }; MAX_BOXES];
     let n = world.box_count();
