@@ -357,14 +357,22 @@ fn the_robot_frame_observation_is_the_same_for_every_turn_of_the_scene() {
 #[test]
 fn energy_to_go_is_solved_from_where_the_boxes_are_budget_or_not() {
     use pushwork::task::{energy_to_go, BudgetRule};
-    for (task, budget) in
-        [("friction", None), ("mass-near", None), ("friction", Some(2.0)), ("mass-near", Some(3.0))]
-    {
+    for (task, budget, keep) in [
+        ("friction", None, false),
+        ("mass-near", None, false),
+        ("friction", None, true),
+        ("friction", Some(2.0), false),
+        ("mass-near", Some(3.0), false),
+    ] {
         let mut cfg = TaskConfig::named(task).unwrap();
         if let Some(f) = budget {
             cfg.budget = BudgetRule::Factor { factor: f };
         }
         let mut env = Env::new(cfg, CostVariant::PushingRunning).unwrap();
+        // Kept up to date every step, as the cost shaping asks, or solved on demand.
+        if keep {
+            env.keep_energy_to_go();
+        }
         let mut rng = EnvRng::seed_from_u64(41);
         let (mut moved, mut checked) = (0, 0);
         for episode in 0..4 {

@@ -54,6 +54,9 @@ pub trait Environment: Send {
     fn energy_to_go(&self) -> f64 {
         0.0
     }
+    /// Asks the env to keep [`Environment::energy_to_go`] solved after every step (a learner that
+    /// reads it every step: the cost shaping), rather than on demand.
+    fn keep_energy_to_go(&mut self) {}
     /// What the env carries from episode to episode that its trainer saves (the pushing env's
     /// cost normaliser), as JSON text: a training spread over workers sends it from the worker
     /// that steps the env to the one that saves it. Empty for an env that carries nothing.
@@ -94,6 +97,9 @@ impl Environment for Env {
     }
     fn energy_to_go(&self) -> f64 {
         Env::energy_to_go(self)
+    }
+    fn keep_energy_to_go(&mut self) {
+        Env::keep_energy_to_go(self)
     }
     fn carried(&self) -> String {
         serde_json::to_string(self.normaliser()).expect("a normaliser serialises")

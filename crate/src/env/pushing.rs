@@ -108,11 +108,14 @@ pub struct Env {
     box_least: [f64; MAX_BOXES],
     /// The least energy still needed from where the boxes are now (J), and each box's: kept up to
     /// date after every step that moves a box while an episode has a budget (its observation and
-    /// shaping read them), else marked stale and solved only when asked for (`energy_to_go`).
+    /// shaping read them) or a caller asked to keep them (`keep_energy_to_go`), else marked stale
+    /// and solved only when asked for (`energy_to_go`).
     /// Solving them every step was a fifth of a grid cell's training (`perf record`).
     to_go: f64,
     box_to_go: [f64; MAX_BOXES],
     to_go_stale: bool,
+    /// Solve them after every such step whatever the budget (`keep_energy_to_go`).
+    keep_to_go: bool,
 }
 
 impl Env {
@@ -148,6 +151,7 @@ impl Env {
             to_go: f64::NAN,
             box_to_go: [f64::NAN; MAX_BOXES],
             to_go_stale: false,
+            keep_to_go: false,
         };
         env.heaviest = *env.order.last().unwrap_or(&0);
         Ok(env)
@@ -253,6 +257,16 @@ impl Env {
             Some(w) if self.to_go_stale => scene_to_go(&self.cfg, w).0,
             Some(_) => self.to_go,
             None => 0.0,
+        }
+    }
+
+    /// Keeps [`Env::energy_to_go`] solved after every step that moves a box, for a caller that
+    /// reads it every step (without it, an episode without a budget solves it when asked, each
+    /// time it is asked).
+    pub fn keep_energy_to_go(&mut self) {
+        self.keep_to_go = true;
+        if self.to_go_stale {
+            self.update_to_go();
         }
     }
 
@@ -521,7 +535,7 @@ impl Env {
         // when read.
         let to_go_before = self.to_go;
         if m.moved {
-            if self.budget.is_some() {
+            if self.budget.is_some() || self.keep_to_go {
                 self.update_to_go();
             } else {
                 self.to_go_stale = true;

@@ -138,7 +138,10 @@ impl<E: Environment> Rollout<E> {
                 self.cost.values[step] = v[0];
             }
             let phi0 = match cost {
-                Some(side) if side.budget.shape_cost => self.env.energy_to_go(),
+                Some(side) if side.budget.shape_cost => {
+                    self.env.keep_energy_to_go();
+                    self.env.energy_to_go()
+                }
                 _ => 0.0,
             };
             let Transition { reward: r, energy, terminated: term, truncated: trunc } =
