@@ -19,6 +19,12 @@ setup_rust() {
         echo "cargo is missing: install Rust with rustup (https://rustup.rs) first" >&2
         exit 1
     fi
+    # The module's panic locations name each dependency's source file by its path under cargo's
+    # registry (/root/.cargo/registry/src/index.crates.io-1949cf8c6b5b557f/rapier2d-0.36.1/...,
+    # 181 of them): written from the crate's own folder on (rapier2d-0.36.1/src/...) they are
+    # 10.7 kB less module (docs/benchmarks.md). Cargo adds these flags to .cargo/config.toml's
+    # (+simd128); the folder's name is crates.io's, the same on every machine since cargo 1.85.
+    export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="--remap-path-prefix=${CARGO_HOME:-$HOME/.cargo}/registry/src/index.crates.io-1949cf8c6b5b557f/="
     if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
         echo "== installing the wasm32-unknown-unknown target"
         rustup target add wasm32-unknown-unknown
