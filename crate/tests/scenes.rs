@@ -284,3 +284,83 @@ fn a_recipe_trains_on_its_tasks_named_scenes_beside_the_drawn_ones() {
         assert_ne!(scene.floor, TaskConfig::friction().floor);
     }
 }
+
+/// Every object of `value` as JSON, with one key it does not know added: each must be refused,
+/// naming the key (a misspelt option is an error at any depth, also inside a tagged enum such
+/// as a task's goal, reward or layout, or a budget rule).
+fn refuses_an_unknown_key_in_every_object<T: serde::Serialize + serde::de::DeserializeOwned>(
+    value: &T,
+    what: &str,
+) {
+    fn objects(v: &serde_json::Value, path: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                out.push(path.clone());
+                for (k, x) in m {
+                    path.push(k.clone());
+                    objects(x, path, out);
+                    path.pop();
+                }
+            }
+            serde_json::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    path.push(i.to_string());
+                    objects(x, path, out);
+                    path.pop();
+                }
+            }
+            _ => {}
+        }
+    }
+    let json = serde_json::to_value(value).unwrap();
+    assert!(serde_json::from_value::<T>(json.clone()).is_ok(), "{what} reads back");
+    let mut paths = vec![];
+    objects(&json, &mut vec![], &mut paths);
+    assert!(paths.len() > 3, "{what}: {} objects", paths.len());
+    for path in paths {
+        let mut bad = json.clone();
+        let mut at = &mut bad;
+        for k in &path {
+            at = match at {
+                serde_json::Value::Array(a) => &mut a[k.parse::<usize>().unwrap()],
+                other => other.get_mut(k).unwrap(),
+            };
+        }
+        at.as_object_mut().unwrap().insert("no_such_option".into(), serde_json::json!(1));
+        let text = serde_json::to_string(&bad).unwrap();
+        match serde_json::from_str::<T>(&text) {
+            Ok(_) => panic!("{what}: an unknown key at /{} was accepted", path.join("/")),
+            Err(e) => assert!(e.to_string().contains("no_such_option"), "{what} /{}: {e}", path.join("/")),
+        }
+    }
+}
+
+#[test]
+fn an_unknown_key_is_refused_at_every_depth_of_tasks_budgets_and_recipes() {
+    let mut drawn = TaskConfig::friction();
+    drawn.layout = Layout::Drawn { scenes: SceneDistribution::friction() };
+    let mut drawn_mass = TaskConfig::mass();
+    drawn_mass.layout = Layout::Drawn { scenes: SceneDistribution::mass() };
+    for (cfg, what) in [
+        (TaskConfig::friction(), "friction"),
+        (TaskConfig::mass(), "mass"),
+        (TaskConfig::mass_near(), "mass-near"),
+        (drawn, "drawn friction"),
+        (drawn_mass, "drawn mass"),
+    ] {
+        refuses_an_unknown_key_in_every_object(&cfg, what);
+    }
+    for rule in
+        [BudgetRule::Joules { joules: 90.0 }, BudgetRule::Factor { factor: 1.3 }, BudgetRule::TRAINING]
+    {
+        let recipe = Recipe {
+            budget_rule: rule,
+            drawn_scenes: true,
+            scene: Some(TaskConfig::mass()),
+            ..Recipe::default()
+        };
+        refuses_an_unknown_key_in_every_object(&recipe, "recipe");
+    }
+    let options = EvalOptions { scenes: EvalScenes::Random { seed: 3 }, ..EvalOptions::default() };
+    refuses_an_unknown_key_in_every_object(&options, "eval options");
+}

@@ -60,6 +60,11 @@ def test_bad_recipes():
         pushwork.train(steps=512, ppo={"learning_rate": float("nan")})
     with pytest.raises(PushworkError, match="cost variant"):
         pushwork.train(steps=512, cost="cheap")
+    # Inside a tagged option (a budget rule's kind and its fields), as at the top.
+    with pytest.raises(PushworkError, match="unknown field `factor` for kind `joules`"):
+        pushwork.train(steps=512, drawn_scenes=True, observation="scene", budget_rule={"kind": "joules", "joules": 90, "factor": 2})
+    with pytest.raises(PushworkError, match="missing field `joules`"):
+        pushwork.train(steps=512, drawn_scenes=True, observation="scene", budget_rule={"kind": "joules"})
     with pytest.raises(TypeError):
         pushwork.train(steps=512, progress=3)
 

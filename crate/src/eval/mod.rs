@@ -35,7 +35,7 @@ pub struct EnergyBudget {
 
 /// Where the evaluation's episodes happen.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "kind", deny_unknown_fields)]
+#[serde(rename_all = "kebab-case", tag = "kind", try_from = "RawEvalScenes")]
 pub enum EvalScenes {
     /// The task's own scenes: its starts or configurations (default).
     #[default]
@@ -52,6 +52,45 @@ pub enum EvalScenes {
         /// Its name.
         name: String,
     },
+}
+
+/// [`EvalScenes`] as read ([`crate::math::tagged`]): its kind and every variant's fields.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEvalScenes {
+    kind: EvalScenesKind,
+    seed: Option<u64>,
+    name: Option<String>,
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum EvalScenesKind {
+    Task,
+    Random,
+    Named,
+}
+
+impl TryFrom<RawEvalScenes> for EvalScenes {
+    type Error = String;
+    fn try_from(r: RawEvalScenes) -> Result<Self, String> {
+        use crate::math::tagged::{need, only};
+        let given = [("seed", r.seed.is_some()), ("name", r.name.is_some())];
+        Ok(match r.kind {
+            EvalScenesKind::Task => {
+                only("task", &given, &[])?;
+                EvalScenes::Task
+            }
+            EvalScenesKind::Random => {
+                only("random", &given, &["seed"])?;
+                EvalScenes::Random { seed: need("random", "seed", r.seed)? }
+            }
+            EvalScenesKind::Named => {
+                only("named", &given, &["name"])?;
+                EvalScenes::Named { name: need("named", "name", r.name)? }
+            }
+        })
+    }
 }
 
 /// How to evaluate.

@@ -1,8 +1,9 @@
-//! The maths every layer shares: the vector type, the seeded generator, the FNV-1a digest and
-//! range checks of user input.
+//! The maths every layer shares: the vector type, the seeded generator, the FNV-1a digest,
+//! range checks of user input, and the reading of internally tagged enums (`tagged`).
 
 mod fnv;
 mod rng;
+pub(crate) mod tagged;
 
 /// The 2D vector of the physics maths: glam's f64 vector, from the glam that rapier itself uses
 /// (through `rapier2d::glamx`), so the tree holds one glam. Its `dot`, `perp_dot`, `length` and

@@ -18,7 +18,7 @@ use crate::math::{check_range, uniform, Range, SeededRng};
 
 /// The budget of each episode.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "kind", deny_unknown_fields)]
+#[serde(rename_all = "kebab-case", tag = "kind", try_from = "RawBudgetRule")]
 pub enum BudgetRule {
     /// No budget (the default).
     #[default]
@@ -41,6 +41,98 @@ pub enum BudgetRule {
         /// The factor's range.
         factor: Range,
     },
+}
+
+/// [`BudgetRule`] as read ([`crate::math::tagged`]): its kind and every variant's fields.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBudgetRule {
+    kind: BudgetKind,
+    joules: Option<f64>,
+    factor: Option<FactorOrRange>,
+    none_share: Option<f64>,
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum BudgetKind {
+    None,
+    Joules,
+    Factor,
+    Drawn,
+}
+
+/// `factor`: a number (kind `factor`) or a range (kind `drawn`).
+enum FactorOrRange {
+    Number(f64),
+    Range(Range),
+}
+
+impl<'de> Deserialize<'de> for FactorOrRange {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = FactorOrRange;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number, or a range {min, max}")
+            }
+            fn visit_f64<E: serde::de::Error>(self, x: f64) -> Result<FactorOrRange, E> {
+                Ok(FactorOrRange::Number(x))
+            }
+            fn visit_u64<E: serde::de::Error>(self, x: u64) -> Result<FactorOrRange, E> {
+                Ok(FactorOrRange::Number(x as f64))
+            }
+            fn visit_i64<E: serde::de::Error>(self, x: i64) -> Result<FactorOrRange, E> {
+                Ok(FactorOrRange::Number(x as f64))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<FactorOrRange, A::Error> {
+                Range::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(FactorOrRange::Range)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl TryFrom<RawBudgetRule> for BudgetRule {
+    type Error = String;
+    fn try_from(r: RawBudgetRule) -> Result<Self, String> {
+        use crate::math::tagged::{need, only};
+        let given = [
+            ("joules", r.joules.is_some()),
+            ("factor", r.factor.is_some()),
+            ("none_share", r.none_share.is_some()),
+        ];
+        Ok(match r.kind {
+            BudgetKind::None => {
+                only("none", &given, &[])?;
+                BudgetRule::None
+            }
+            BudgetKind::Joules => {
+                only("joules", &given, &["joules"])?;
+                BudgetRule::Joules { joules: need("joules", "joules", r.joules)? }
+            }
+            BudgetKind::Factor => {
+                only("factor", &given, &["factor"])?;
+                match need("factor", "factor", r.factor)? {
+                    FactorOrRange::Number(factor) => BudgetRule::Factor { factor },
+                    FactorOrRange::Range(_) => {
+                        return Err("`factor` of kind `factor` must be a number".into())
+                    }
+                }
+            }
+            BudgetKind::Drawn => {
+                only("drawn", &given, &["none_share", "factor"])?;
+                let none_share = need("drawn", "none_share", r.none_share)?;
+                match need("drawn", "factor", r.factor)? {
+                    FactorOrRange::Range(factor) => BudgetRule::Drawn { none_share, factor },
+                    FactorOrRange::Number(_) => {
+                        return Err("`factor` of kind `drawn` must be a range {min, max}".into())
+                    }
+                }
+            }
+        })
+    }
 }
 
 /// The largest factor a budget may have (beyond it a budget changes nothing measurable).

@@ -29,7 +29,7 @@ pub struct BoxSpec {
 
 /// When an episode succeeds.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "kind")]
+#[serde(rename_all = "kebab-case", tag = "kind", try_from = "RawGoal")]
 pub enum Goal {
     /// The centre of box 0 is inside the region.
     Region {
@@ -48,7 +48,7 @@ pub enum Goal {
 
 /// The reward rule: the paper's two equations.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "kind")]
+#[serde(rename_all = "kebab-case", tag = "kind", try_from = "RawRewardRule")]
 pub enum RewardRule {
     /// Variable friction: R on success; r_n on a collision step; `push c(t)` on a step that
     /// pushes a box; r_e otherwise.
@@ -69,7 +69,7 @@ pub enum RewardRule {
 
 /// How the starts are laid out at reset.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "kind")]
+#[serde(rename_all = "kebab-case", tag = "kind", try_from = "RawLayout")]
 pub enum Layout {
     /// The starts as given.
     Fixed,
@@ -95,7 +95,7 @@ pub enum Layout {
 
 /// The goal part of a distribution.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "kind", deny_unknown_fields)]
+#[serde(rename_all = "kebab-case", tag = "kind", try_from = "RawGoalDraw")]
 pub enum GoalDraw {
     /// A goal region (box 0's centre inside): a rectangle of drawn width and height anywhere in
     /// the room with a place for the box centre.
@@ -333,6 +333,183 @@ impl ObservationFrame {
 
 fn swap_default() -> bool {
     true
+}
+
+// The tagged enums above as read ([`crate::math::tagged`]): each one's kind and every variant's
+// fields.
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGoal {
+    kind: GoalKind,
+    region: Option<Rect>,
+    radius: Option<f64>,
+    centre: Option<[f64; 2]>,
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum GoalKind {
+    Region,
+    LeaveCircle,
+}
+
+impl TryFrom<RawGoal> for Goal {
+    type Error = String;
+    fn try_from(r: RawGoal) -> Result<Self, String> {
+        use crate::math::tagged::{need, only};
+        let given =
+            [("region", r.region.is_some()), ("radius", r.radius.is_some()), ("centre", r.centre.is_some())];
+        Ok(match r.kind {
+            GoalKind::Region => {
+                only("region", &given, &["region"])?;
+                Goal::Region { region: need("region", "region", r.region)? }
+            }
+            GoalKind::LeaveCircle => {
+                only("leave-circle", &given, &["radius", "centre"])?;
+                Goal::LeaveCircle { radius: need("leave-circle", "radius", r.radius)?, centre: r.centre }
+            }
+        })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRewardRule {
+    kind: RewardKind,
+    success: Option<f64>,
+    push: Option<f64>,
+    idle: Option<f64>,
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum RewardKind {
+    StepCost,
+    EpisodeCost,
+}
+
+impl TryFrom<RawRewardRule> for RewardRule {
+    type Error = String;
+    fn try_from(r: RawRewardRule) -> Result<Self, String> {
+        use crate::math::tagged::{need, only};
+        let given =
+            [("success", r.success.is_some()), ("push", r.push.is_some()), ("idle", r.idle.is_some())];
+        Ok(match r.kind {
+            RewardKind::StepCost => {
+                only("step-cost", &given, &["success", "push", "idle"])?;
+                RewardRule::StepCost {
+                    success: need("step-cost", "success", r.success)?,
+                    push: need("step-cost", "push", r.push)?,
+                    idle: need("step-cost", "idle", r.idle)?,
+                }
+            }
+            RewardKind::EpisodeCost => {
+                only("episode-cost", &given, &["success"])?;
+                RewardRule::EpisodeCost { success: need("episode-cost", "success", r.success)? }
+            }
+        })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLayout {
+    kind: LayoutKind,
+    headings: Option<Vec<f64>>,
+    swap: Option<bool>,
+    scenes: Option<SceneDistribution>,
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum LayoutKind {
+    Fixed,
+    Turned,
+    RandomTurn,
+    Drawn,
+}
+
+impl TryFrom<RawLayout> for Layout {
+    type Error = String;
+    fn try_from(r: RawLayout) -> Result<Self, String> {
+        use crate::math::tagged::{need, only};
+        let given =
+            [("headings", r.headings.is_some()), ("swap", r.swap.is_some()), ("scenes", r.scenes.is_some())];
+        Ok(match r.kind {
+            LayoutKind::Fixed => {
+                only("fixed", &given, &[])?;
+                Layout::Fixed
+            }
+            LayoutKind::Turned => {
+                only("turned", &given, &["headings", "swap"])?;
+                Layout::Turned {
+                    headings: need("turned", "headings", r.headings)?,
+                    swap: r.swap.unwrap_or(swap_default()),
+                }
+            }
+            LayoutKind::RandomTurn => {
+                only("random-turn", &given, &[])?;
+                Layout::RandomTurn
+            }
+            LayoutKind::Drawn => {
+                only("drawn", &given, &["scenes"])?;
+                Layout::Drawn { scenes: need("drawn", "scenes", r.scenes)? }
+            }
+        })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGoalDraw {
+    kind: GoalDrawKind,
+    size: Option<Range>,
+    distance: Option<f64>,
+    radius: Option<f64>,
+    centre_x: Option<Range>,
+    centre_y: Option<Range>,
+    reach: Option<f64>,
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum GoalDrawKind {
+    Region,
+    Circle,
+}
+
+impl TryFrom<RawGoalDraw> for GoalDraw {
+    type Error = String;
+    fn try_from(r: RawGoalDraw) -> Result<Self, String> {
+        use crate::math::tagged::{need, only};
+        let given = [
+            ("size", r.size.is_some()),
+            ("distance", r.distance.is_some()),
+            ("radius", r.radius.is_some()),
+            ("centre_x", r.centre_x.is_some()),
+            ("centre_y", r.centre_y.is_some()),
+            ("reach", r.reach.is_some()),
+        ];
+        Ok(match r.kind {
+            GoalDrawKind::Region => {
+                only("region", &given, &["size", "distance"])?;
+                GoalDraw::Region {
+                    size: need("region", "size", r.size)?,
+                    distance: need("region", "distance", r.distance)?,
+                }
+            }
+            GoalDrawKind::Circle => {
+                only("circle", &given, &["radius", "centre_x", "centre_y", "reach"])?;
+                GoalDraw::Circle {
+                    radius: need("circle", "radius", r.radius)?,
+                    centre_x: need("circle", "centre_x", r.centre_x)?,
+                    centre_y: need("circle", "centre_y", r.centre_y)?,
+                    reach: need("circle", "reach", r.reach)?,
+                }
+            }
+        })
+    }
 }
 
 fn default_min_push_travel() -> f64 {
