@@ -344,6 +344,23 @@ test('calls on freed objects and with foreign objects throw Errors', () => {
   }
 });
 
+test('an option at fault is named by its path, at any depth, also inside a tagged option', () => {
+  const says = (f, text) => assert.throws(f, (e) => e instanceof Error && e.message.startsWith(text), `${f}: ${text}`);
+  const trainer = (budgetRule) => () => new m.Trainer({ task: 'friction', drawnScenes: true, observation: 'scene', budgetRule });
+  says(trainer({ kind: 'joules', joules: 90, factor: 2 }), 'invalid trainer options: budgetRule: unknown field `factor` for kind `joules`');
+  says(trainer({ kind: 'joules' }), 'invalid trainer options: budgetRule: missing field `joules`');
+  says(trainer({ kind: 'drawn', noneShare: 0.2, factor: 1.5 }), 'invalid trainer options: budgetRule: `factor` of kind `drawn` must be a range');
+  says(trainer({ kind: 'joules', joules: 'x' }), 'invalid trainer options: budgetRule.joules: invalid type');
+  const config = new m.Env('friction').config();
+  const scene = (edit) => () => { const c = structuredClone(config); edit(c); return new m.Env('friction', { config: c }); };
+  says(scene((c) => { c.reward.sucess = 5; }), 'invalid env options: config.reward: unknown field `sucess`, expected one of');
+  says(scene((c) => { c.goal.radius = 1; }), 'invalid env options: config.goal: unknown field `radius` for kind `region`, expected `region`');
+  says(scene((c) => { c.reward = { kind: 'episode-cost', success: 100, push: -0.5 }; }), 'invalid env options: config.reward: unknown field `push` for kind `episode-cost`');
+  says(scene((c) => { c.layout = { kind: 'turned' }; }), 'invalid env options: config.layout: missing field `headings`');
+  says(scene((c) => { c.layout = { kind: 'sideways' }; }), 'invalid env options: config.layout.kind: unknown variant `sideways`');
+  says(scene((c) => { delete c.room.xMax; }), 'invalid env options: config.room: missing field `xMax`');
+});
+
 test('documented limits: sizes and counts are refused before work starts', () => {
   const t0 = performance.now();
   const refused = (f, re) => assert.throws(f, (e) => e instanceof Error && re.test(e.message), String(f));

@@ -308,11 +308,14 @@ pub fn from_json_value<T: DeserializeOwned>(v: Value, what: &str) -> Result<T, J
             None => &msg,
         };
         let msg = camel_message(msg);
-        // The innermost value around the place the reader stopped.
+        // The innermost value around the place the reader stopped: the column is that of the
+        // last character read, and a span ends before the character after its value, so that an
+        // error raised at an object's closing brace (a missing field, a kind's unknown one) names
+        // the object, not its last member.
         let at = e.column().saturating_sub(1);
         let path = spans
             .iter()
-            .filter(|(a, b, _)| *a <= at && at <= *b)
+            .filter(|(a, b, _)| *a <= at && at < *b)
             .min_by_key(|(a, b, _)| b - a)
             .map(|(_, _, p)| p.as_str())
             .unwrap_or("");
