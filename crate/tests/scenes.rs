@@ -364,3 +364,19 @@ fn an_unknown_key_is_refused_at_every_depth_of_tasks_budgets_and_recipes() {
     let options = EvalOptions { scenes: EvalScenes::Random { seed: 3 }, ..EvalOptions::default() };
     refuses_an_unknown_key_in_every_object(&options, "eval options");
 }
+
+#[test]
+fn a_tagged_option_reads_its_defaults_and_refuses_another_kinds_field() {
+    let layout: Layout = serde_json::from_str(r#"{"kind":"turned","headings":[0.5]}"#).unwrap();
+    assert_eq!(layout, Layout::Turned { headings: vec![0.5], swap: true });
+    let layout: Layout = serde_json::from_str(r#"{"headings":[0.5],"swap":false,"kind":"turned"}"#).unwrap();
+    assert_eq!(layout, Layout::Turned { headings: vec![0.5], swap: false });
+    let err = serde_json::from_str::<Layout>(r#"{"kind":"fixed","headings":[0.5]}"#).unwrap_err().to_string();
+    assert!(err.contains("unknown field `headings`: kind `fixed` has no field besides `kind`"), "{err}");
+    let err = serde_json::from_str::<BudgetRule>(r#"{"kind":"factor","factor":{"min":1,"max":2}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("`factor` of kind `factor` must be a number"), "{err}");
+    let rule: BudgetRule = serde_json::from_str(r#"{"kind":"factor","factor":2}"#).unwrap();
+    assert_eq!(rule, BudgetRule::Factor { factor: 2.0 });
+}

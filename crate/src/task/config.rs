@@ -79,8 +79,8 @@ pub enum Layout {
     Turned {
         /// Robot headings (rad).
         headings: Vec<f64>,
-        /// Whether each heading also comes with boxes 0 and 1 swapped (default: true, the paper's).
-        #[serde(default = "swap_default")]
+        /// Whether each heading also comes with boxes 0 and 1 swapped (default, when not given:
+        /// true, the paper's; `RawLayout` reads it).
         swap: bool,
     },
     /// A seeded random heading in [-pi, pi) and a random swap at every reset.
