@@ -23,7 +23,8 @@ setup_rust() {
     # registry (/root/.cargo/registry/src/index.crates.io-1949cf8c6b5b557f/rapier2d-0.36.1/...,
     # 181 of them): written from the crate's own folder on (rapier2d-0.36.1/src/...) they are
     # 10.7 kB less module (docs/benchmarks.md). Cargo adds these flags to .cargo/config.toml's
-    # (+simd128); the folder's name is crates.io's, the same on every machine since cargo 1.85.
+    # (+simd128). The folder's name is the one this toolchain (cargo 1.95) gives crates.io; where
+    # a cargo names it otherwise, the flag matches nothing and the module is 10.7 kB larger.
     export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="--remap-path-prefix=${CARGO_HOME:-$HOME/.cargo}/registry/src/index.crates.io-1949cf8c6b5b557f/="
     if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
         echo "== installing the wasm32-unknown-unknown target"

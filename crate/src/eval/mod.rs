@@ -74,20 +74,20 @@ enum EvalScenesKind {
 impl TryFrom<RawEvalScenes> for EvalScenes {
     type Error = String;
     fn try_from(r: RawEvalScenes) -> Result<Self, String> {
-        use crate::math::tagged::{need, only};
+        use crate::math::tagged::kind;
         let given = [("seed", r.seed.is_some()), ("name", r.name.is_some())];
         Ok(match r.kind {
             EvalScenesKind::Task => {
-                only("task", &given, &[])?;
+                kind("task", &given, &[])?;
                 EvalScenes::Task
             }
             EvalScenesKind::Random => {
-                only("random", &given, &["seed"])?;
-                EvalScenes::Random { seed: need("random", "seed", r.seed)? }
+                let k = kind("random", &given, &["seed"])?;
+                EvalScenes::Random { seed: k.need("seed", r.seed)? }
             }
             EvalScenesKind::Named => {
-                only("named", &given, &["name"])?;
-                EvalScenes::Named { name: need("named", "name", r.name)? }
+                let k = kind("named", &given, &["name"])?;
+                EvalScenes::Named { name: k.need("name", r.name)? }
             }
         })
     }

@@ -62,7 +62,8 @@ enum BudgetKind {
     Drawn,
 }
 
-/// `factor`: a number (kind `factor`) or a range (kind `drawn`).
+/// `factor`: a number (kind `factor`) or a range (kind `drawn`). Its visitor takes either; serde's
+/// `untagged` would do the same by buffering the value, the cost [`crate::math::tagged`] avoids.
 enum FactorOrRange {
     Number(f64),
     Range(Range),
@@ -97,7 +98,7 @@ impl<'de> Deserialize<'de> for FactorOrRange {
 impl TryFrom<RawBudgetRule> for BudgetRule {
     type Error = String;
     fn try_from(r: RawBudgetRule) -> Result<Self, String> {
-        use crate::math::tagged::{need, only};
+        use crate::math::tagged::kind;
         let given = [
             ("joules", r.joules.is_some()),
             ("factor", r.factor.is_some()),
@@ -105,16 +106,16 @@ impl TryFrom<RawBudgetRule> for BudgetRule {
         ];
         Ok(match r.kind {
             BudgetKind::None => {
-                only("none", &given, &[])?;
+                kind("none", &given, &[])?;
                 BudgetRule::None
             }
             BudgetKind::Joules => {
-                only("joules", &given, &["joules"])?;
-                BudgetRule::Joules { joules: need("joules", "joules", r.joules)? }
+                let k = kind("joules", &given, &["joules"])?;
+                BudgetRule::Joules { joules: k.need("joules", r.joules)? }
             }
             BudgetKind::Factor => {
-                only("factor", &given, &["factor"])?;
-                match need("factor", "factor", r.factor)? {
+                let k = kind("factor", &given, &["factor"])?;
+                match k.need("factor", r.factor)? {
                     FactorOrRange::Number(factor) => BudgetRule::Factor { factor },
                     FactorOrRange::Range(_) => {
                         return Err("`factor` of kind `factor` must be a number".into())
@@ -122,9 +123,9 @@ impl TryFrom<RawBudgetRule> for BudgetRule {
                 }
             }
             BudgetKind::Drawn => {
-                only("drawn", &given, &["none_share", "factor"])?;
-                let none_share = need("drawn", "none_share", r.none_share)?;
-                match need("drawn", "factor", r.factor)? {
+                let k = kind("drawn", &given, &["none_share", "factor"])?;
+                let none_share = k.need("none_share", r.none_share)?;
+                match k.need("factor", r.factor)? {
                     FactorOrRange::Range(factor) => BudgetRule::Drawn { none_share, factor },
                     FactorOrRange::Number(_) => {
                         return Err("`factor` of kind `drawn` must be a range {min, max}".into())

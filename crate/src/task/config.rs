@@ -357,17 +357,17 @@ enum GoalKind {
 impl TryFrom<RawGoal> for Goal {
     type Error = String;
     fn try_from(r: RawGoal) -> Result<Self, String> {
-        use crate::math::tagged::{need, only};
+        use crate::math::tagged::kind;
         let given =
             [("region", r.region.is_some()), ("radius", r.radius.is_some()), ("centre", r.centre.is_some())];
         Ok(match r.kind {
             GoalKind::Region => {
-                only("region", &given, &["region"])?;
-                Goal::Region { region: need("region", "region", r.region)? }
+                let k = kind("region", &given, &["region"])?;
+                Goal::Region { region: k.need("region", r.region)? }
             }
             GoalKind::LeaveCircle => {
-                only("leave-circle", &given, &["radius", "centre"])?;
-                Goal::LeaveCircle { radius: need("leave-circle", "radius", r.radius)?, centre: r.centre }
+                let k = kind("leave-circle", &given, &["radius", "centre"])?;
+                Goal::LeaveCircle { radius: k.need("radius", r.radius)?, centre: r.centre }
             }
         })
     }
@@ -392,21 +392,21 @@ enum RewardKind {
 impl TryFrom<RawRewardRule> for RewardRule {
     type Error = String;
     fn try_from(r: RawRewardRule) -> Result<Self, String> {
-        use crate::math::tagged::{need, only};
+        use crate::math::tagged::kind;
         let given =
             [("success", r.success.is_some()), ("push", r.push.is_some()), ("idle", r.idle.is_some())];
         Ok(match r.kind {
             RewardKind::StepCost => {
-                only("step-cost", &given, &["success", "push", "idle"])?;
+                let k = kind("step-cost", &given, &["success", "push", "idle"])?;
                 RewardRule::StepCost {
-                    success: need("step-cost", "success", r.success)?,
-                    push: need("step-cost", "push", r.push)?,
-                    idle: need("step-cost", "idle", r.idle)?,
+                    success: k.need("success", r.success)?,
+                    push: k.need("push", r.push)?,
+                    idle: k.need("idle", r.idle)?,
                 }
             }
             RewardKind::EpisodeCost => {
-                only("episode-cost", &given, &["success"])?;
-                RewardRule::EpisodeCost { success: need("episode-cost", "success", r.success)? }
+                let k = kind("episode-cost", &given, &["success"])?;
+                RewardRule::EpisodeCost { success: k.need("success", r.success)? }
             }
         })
     }
@@ -433,28 +433,28 @@ enum LayoutKind {
 impl TryFrom<RawLayout> for Layout {
     type Error = String;
     fn try_from(r: RawLayout) -> Result<Self, String> {
-        use crate::math::tagged::{need, only};
+        use crate::math::tagged::kind;
         let given =
             [("headings", r.headings.is_some()), ("swap", r.swap.is_some()), ("scenes", r.scenes.is_some())];
         Ok(match r.kind {
             LayoutKind::Fixed => {
-                only("fixed", &given, &[])?;
+                kind("fixed", &given, &[])?;
                 Layout::Fixed
             }
             LayoutKind::Turned => {
-                only("turned", &given, &["headings", "swap"])?;
+                let k = kind("turned", &given, &["headings", "swap"])?;
                 Layout::Turned {
-                    headings: need("turned", "headings", r.headings)?,
+                    headings: k.need("headings", r.headings)?,
                     swap: r.swap.unwrap_or(swap_default()),
                 }
             }
             LayoutKind::RandomTurn => {
-                only("random-turn", &given, &[])?;
+                kind("random-turn", &given, &[])?;
                 Layout::RandomTurn
             }
             LayoutKind::Drawn => {
-                only("drawn", &given, &["scenes"])?;
-                Layout::Drawn { scenes: need("drawn", "scenes", r.scenes)? }
+                let k = kind("drawn", &given, &["scenes"])?;
+                Layout::Drawn { scenes: k.need("scenes", r.scenes)? }
             }
         })
     }
@@ -482,7 +482,7 @@ enum GoalDrawKind {
 impl TryFrom<RawGoalDraw> for GoalDraw {
     type Error = String;
     fn try_from(r: RawGoalDraw) -> Result<Self, String> {
-        use crate::math::tagged::{need, only};
+        use crate::math::tagged::kind;
         let given = [
             ("size", r.size.is_some()),
             ("distance", r.distance.is_some()),
@@ -493,19 +493,16 @@ impl TryFrom<RawGoalDraw> for GoalDraw {
         ];
         Ok(match r.kind {
             GoalDrawKind::Region => {
-                only("region", &given, &["size", "distance"])?;
-                GoalDraw::Region {
-                    size: need("region", "size", r.size)?,
-                    distance: need("region", "distance", r.distance)?,
-                }
+                let k = kind("region", &given, &["size", "distance"])?;
+                GoalDraw::Region { size: k.need("size", r.size)?, distance: k.need("distance", r.distance)? }
             }
             GoalDrawKind::Circle => {
-                only("circle", &given, &["radius", "centre_x", "centre_y", "reach"])?;
+                let k = kind("circle", &given, &["radius", "centre_x", "centre_y", "reach"])?;
                 GoalDraw::Circle {
-                    radius: need("circle", "radius", r.radius)?,
-                    centre_x: need("circle", "centre_x", r.centre_x)?,
-                    centre_y: need("circle", "centre_y", r.centre_y)?,
-                    reach: need("circle", "reach", r.reach)?,
+                    radius: k.need("radius", r.radius)?,
+                    centre_x: k.need("centre_x", r.centre_x)?,
+                    centre_y: k.need("centre_y", r.centre_y)?,
+                    reach: k.need("reach", r.reach)?,
                 }
             }
         })
