@@ -138,7 +138,25 @@ fn grads_tile<const T: usize>(x: &[f32], dy: &[f32], no: usize, c: usize, gw: &m
         }
     }
     gb[c..c + T].copy_from_slice(&acc);
-    for j in 0..ni {
+    // Two inputs at a time, so that each row's tile of `dy` is loaded once for both; each element
+    // is still summed over the rows in order.
+    let mut j = 0;
+    while j + 2 <= ni {
+        let mut acc2 = [0.0f32; T];
+        acc.copy_from_slice(&gw[j * no + c..j * no + c + T]);
+        acc2.copy_from_slice(&gw[(j + 1) * no + c..(j + 1) * no + c + T]);
+        for (xi, d) in x.chunks_exact(ni).zip(dy.chunks_exact(no)) {
+            let (x0, x1, d) = (xi[j], xi[j + 1], &d[c..c + T]);
+            for k in 0..T {
+                acc[k] += x0 * d[k];
+                acc2[k] += x1 * d[k];
+            }
+        }
+        gw[j * no + c..j * no + c + T].copy_from_slice(&acc);
+        gw[(j + 1) * no + c..(j + 1) * no + c + T].copy_from_slice(&acc2);
+        j += 2;
+    }
+    if j < ni {
         let g = &mut gw[j * no + c..j * no + c + T];
         acc.copy_from_slice(g);
         for (xi, d) in x.chunks_exact(ni).zip(dy.chunks_exact(no)) {
@@ -244,7 +262,7 @@ impl Mlp {
             off += ni * no + no;
             let (prev, next) = tape.acts.split_at_mut(l + 1);
             let (input, output) = (&prev[l], &mut next[0]);
-            output.clear();
+            // Every element is written below: no need to clear it first (a memset of the batch).
             output.resize(n * no, 0.0);
             layer_forward(input, ni, w, bias, output);
             if l + 1 < layers {
@@ -274,8 +292,7 @@ impl Mlp {
             if l == 0 {
                 break;
             }
-            // Into the previous layer, through its tanh.
-            grad_b.clear();
+            // Into the previous layer, through its tanh (every element written).
             grad_b.resize(n * ni, 0.0);
             for i in 0..n {
                 let dy = &grad_a[i * no..(i + 1) * no];
