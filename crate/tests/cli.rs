@@ -90,6 +90,8 @@ fn reproduce_quick_writes_every_output() {
         "fig4_alpha.svg",
         "fig5_heavy.svg",
         "fig6_frontier.svg",
+        "fig7_drawn_frontier.svg",
+        "drawn_frontier.csv",
     ] {
         let text = std::fs::read_to_string(dir.join(f)).unwrap();
         assert!(text.len() > 100, "{f} is nearly empty");
@@ -99,6 +101,20 @@ fn reproduce_quick_writes_every_output() {
     assert!(report.contains("Energy budgets (Figure 6)"));
     assert!(report.contains("| friction | budget 100 J | 2 |"), "{report}");
     assert!(report.contains("| mass-near | budget 60 J | 1 |"), "{report}");
+    // Figure 7: each task's budget-conditioned policy at no budget and the quick budget's 2x and
+    // 1.3x, over the same 6 drawn scenes.
+    assert!(report.contains("over drawn scenes (Figure 7)") && report.contains("same 6 scenes"), "{report}");
+    for row in [
+        "| friction | no budget |",
+        "| friction | 2x |",
+        "| friction | 1.3x |",
+        "| mass | no budget |",
+        "| mass | 1.3x |",
+    ] {
+        assert!(report.contains(row), "{row} in {report}");
+    }
+    let drawn = std::fs::read_to_string(dir.join("drawn_frontier.csv")).unwrap();
+    assert_eq!(drawn.lines().count(), 7, "{drawn}");
     // 5 variants x (2 seeds + 2 configurations), a friction budget x 2 seeds, mass-near's two
     // variants and one budget: 25 cells, a policy and a result file each.
     let runs = dir.join("runs");
@@ -135,5 +151,46 @@ fn reproduce_quick_writes_every_output() {
     std::fs::remove_dir_all(&runs).unwrap();
     pushwork(&["reproduce", "--quick", "--report-only", "--out", dir.to_str().unwrap()]);
     assert_eq!(std::fs::read_to_string(dir.join("report.md")).unwrap(), report);
+    // --drawn-only evaluates Figure 7 again (the same bytes: evaluation is deterministic) and
+    // rewrites the report, training nothing.
+    std::fs::remove_file(dir.join("drawn_frontier.csv")).unwrap();
+    std::fs::remove_file(dir.join("report.md")).unwrap();
+    pushwork(&["reproduce", "--quick", "--drawn-only", "--out", dir.to_str().unwrap()]);
+    assert_eq!(std::fs::read_to_string(dir.join("drawn_frontier.csv")).unwrap(), drawn);
+    assert_eq!(std::fs::read_to_string(dir.join("report.md")).unwrap(), report);
+    assert!(!runs.exists(), "--drawn-only trained a cell");
+    // A folder without the budget-conditioned policies is refused before any cell trains.
+    let other = dir.join("elsewhere");
+    let out = Command::new(env!("CARGO_BIN_EXE_pushwork"))
+        .args(["reproduce", "--quick", "--quiet", "--aware-policies", "/nonexistent", "--out"])
+        .arg(&other)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("/nonexistent/friction-aware.json"), "{err}");
+    assert!(!other.join("runs").exists() || std::fs::read_dir(other.join("runs")).unwrap().count() == 0);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A reader that goes away early (`pushwork eval ... | head -1`) ends the command quietly, with
+/// exit code 141 as after SIGPIPE, never a panic.
+#[test]
+fn a_closed_stdout_ends_the_command_without_a_panic() {
+    use std::io::Read;
+    let policy = format!("{}/../web/policies/mass-aware.json", env!("CARGO_MANIFEST_DIR"));
+    // About a megabyte of JSON, far more than a pipe holds, so the write meets the closed pipe.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pushwork"))
+        .args(["eval", "--policy", &policy, "--episodes", "40", "--json", "--trajectories"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 1];
+    stdout.read_exact(&mut first).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(141), "{err}");
 }

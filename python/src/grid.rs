@@ -63,7 +63,8 @@ fn grid_run_cell(py: Python<'_>, cell_json: &str, budget_json: &str, runs: &str)
 
 /// Writes `summary.csv`, `curves.csv`, the figures and `report.md` into `out` from the finished
 /// cells in `out/runs` (every cell of the budget must be finished), after adding this session
-/// (`secs` of wall time, `trained` cells, on `machine`) to `sessions.csv` if it trained any.
+/// (`secs` of wall time, `trained` cells, on `machine`) to `sessions.csv` if it trained any;
+/// the frontier over drawn scenes from the budget-conditioned policies in the folder `aware`.
 /// Returns the report's path.
 #[pyfunction]
 fn grid_finish(
@@ -73,8 +74,10 @@ fn grid_finish(
     secs: f64,
     trained: usize,
     machine: &str,
+    aware: &str,
 ) -> PyResult<String> {
     let b = budget_from(budget_json)?;
+    let aware = pushwork::grid::load_aware(Path::new(aware)).map_err(to_py)?;
     let out = Path::new(out).to_path_buf();
     let runs_dir = out.join("runs");
     let mut runs = Vec::new();
@@ -97,8 +100,15 @@ fn grid_finish(
     }
     let session =
         pushwork::grid::Session { seconds: secs, runs: trained, machine: machine.replace(['\n', '\r'], " ") };
-    let path = py.detach(|| pushwork::grid::finish(&runs, &b, &out, &session)).map_err(to_py)?;
+    let path = py.detach(|| pushwork::grid::finish(&runs, &b, &out, &session, &aware)).map_err(to_py)?;
     Ok(path.display().to_string())
+}
+
+/// Checks that the folder `aware` holds the budget-conditioned policies of the frontier over
+/// drawn scenes (friction-aware.json, mass-aware.json), so that a grid fails before it trains.
+#[pyfunction]
+fn grid_check_aware(aware: &str) -> PyResult<()> {
+    pushwork::grid::load_aware(Path::new(aware)).map(|_| ()).map_err(to_py)
 }
 
 /// Adds the grid functions to the module.
@@ -108,5 +118,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(grid_finished, m)?)?;
     m.add_function(wrap_pyfunction!(grid_run_cell, m)?)?;
     m.add_function(wrap_pyfunction!(grid_finish, m)?)?;
+    m.add_function(wrap_pyfunction!(grid_check_aware, m)?)?;
     Ok(())
 }

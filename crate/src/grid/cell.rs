@@ -40,6 +40,12 @@ pub struct Budget {
     pub mass_near_variants: Vec<CostVariant>,
     /// Energy budgets (J) of the mass-near scenario.
     pub mass_near_budgets: Vec<f64>,
+    /// Drawn scenes of the frontier of the budget-conditioned policies ([`super::drawn`]; 0: none).
+    #[serde(default)]
+    pub drawn_scenes: usize,
+    /// Its budgets besides none, as factors of each scene's least energy, loosest first.
+    #[serde(default)]
+    pub drawn_factors: Vec<f64>,
 }
 
 impl Budget {
@@ -59,6 +65,8 @@ impl Budget {
             friction_budgets: vec![120.0, 110.0, 100.0, 90.0],
             mass_near_variants: vec![CostVariant::None, CostVariant::PushingRunning],
             mass_near_budgets: vec![60.0],
+            drawn_scenes: 200,
+            drawn_factors: vec![3.0, 2.5, 2.0, 1.75, 1.5, 1.3, 1.2, 1.1],
         }
     }
 
@@ -73,6 +81,8 @@ impl Budget {
             mass_near_seeds: 1,
             episodes: 4,
             friction_budgets: vec![100.0],
+            drawn_scenes: 6,
+            drawn_factors: vec![2.0, 1.3],
             ..Self::full()
         }
     }

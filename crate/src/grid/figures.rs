@@ -1,11 +1,13 @@
 //! The grid's figures (SVG, plotters): the learning curves of Figures 2 and 3, the alpha(tau)
-//! histogram of Figure 4 and the heavy-box counts of Figure 5.
+//! histogram of Figure 4, the heavy-box counts of Figure 5, the energy budgets' frontier (Figure
+//! 6) and the budget-conditioned policies' frontier over drawn scenes (Figure 7).
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
 use crate::grid::cell::{Budget, Run};
+use crate::grid::drawn::DrawnPoint;
 use crate::rl::ppo::UpdateStats;
 use crate::task::CostVariant;
 
@@ -332,6 +334,82 @@ pub fn figure_frontier(runs: &[Run], path: &Path) -> Result<(), Box<dyn std::err
             .border_style(BLACK)
             .draw()?;
     }
+    root.present()?;
+    Ok(())
+}
+
+/// Figure 7: the time-energy frontier of one budget-conditioned policy per task over drawn
+/// scenes. The energy of successes over their scene's least energy against their steps, a point
+/// per budget (labelled with it, the success rate and the share within the budget), a curve per
+/// task from no budget to the tightest.
+pub fn figure_drawn(points: &[DrawnPoint], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::new(path, (900, 520)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let ok: Vec<&DrawnPoint> =
+        points.iter().filter(|p| p.energy_ratio.is_finite() && p.success_steps.is_finite()).collect();
+    if ok.is_empty() {
+        root.titled("Drawn scenes: no budget had a successful episode", ("sans-serif", 15))?;
+        root.present()?;
+        return Ok(());
+    }
+    let (x0, x1) =
+        ok.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.success_steps), b.max(p.success_steps)));
+    let (y0, y1) =
+        ok.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.energy_ratio), b.max(p.energy_ratio)));
+    let (dx, dy) = ((x1 - x0).max(10.0) * 0.2, (y1 - y0).max(0.2) * 0.15);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("One budget-conditioned policy per task, {} drawn scenes", ok[0].scenes),
+            ("sans-serif", 16),
+        )
+        .margin(14)
+        .x_label_area_size(38)
+        .y_label_area_size(56)
+        .build_cartesian_2d((x0 - dx).max(0.0)..x1 + 2.5 * dx, (y0 - dy).max(0.9)..y1 + dy)?;
+    chart
+        .configure_mesh()
+        .x_desc("mean steps of successful episodes (0.1 s each)")
+        .y_desc("energy of successes / the scene's least energy")
+        .draw()?;
+    for (task, col) in [("friction", RGBColor(31, 119, 180)), ("mass", RGBColor(214, 39, 40))] {
+        let mine: Vec<&&DrawnPoint> = ok.iter().filter(|p| p.task == task).collect();
+        if mine.is_empty() {
+            continue;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                mine.iter().map(|p| (p.success_steps, p.energy_ratio)),
+                col.stroke_width(2),
+            ))?
+            .label(format!("{task}-aware"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2)));
+        for p in &mine {
+            chart.draw_series(std::iter::once(Circle::new(
+                (p.success_steps, p.energy_ratio),
+                4,
+                col.filled(),
+            )))?;
+            let within = if p.within_budget.is_finite() {
+                format!(", {:.2} within", p.within_budget)
+            } else {
+                String::new()
+            };
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((p.success_steps, p.energy_ratio))
+                    + Text::new(
+                        format!("{}: success {:.2}{within}", p.label(), p.success_rate),
+                        (7, -6),
+                        ("sans-serif", 11).into_font().color(&BLACK),
+                    ),
+            ))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
     root.present()?;
     Ok(())
 }

@@ -3,11 +3,16 @@
 //! measured. Native only.
 
 mod cell;
+mod drawn;
 mod figures;
 mod report;
 
 pub use self::cell::{finished, run_cell, Budget, Cell, Run};
-pub use self::figures::{figure_alpha, figure_curves, figure_frontier, figure_heavy};
+pub use self::drawn::{
+    drawn_csv, drawn_frontier, load_aware, parse_drawn, read_drawn, DrawnPoint, AWARE_POLICIES, DRAWN_HEADER,
+    DRAWN_SCENE_SEED,
+};
+pub use self::figures::{figure_alpha, figure_curves, figure_drawn, figure_frontier, figure_heavy};
 pub use self::report::{
     load_average, parse_sessions, parse_summary, read_sessions, report, report_from_tables, sessions_csv,
     summary_csv, Row, Session, SESSIONS_HEADER, SUMMARY_HEADER,
@@ -25,7 +30,16 @@ use crate::io::{create_dir_all, write_atomically};
 /// (from an earlier run with the same budget) is not run again, so a grid that stopped half way
 /// resumes where it stopped. A run that trained any cell adds itself to `sessions.csv` (its wall
 /// time, the cells it trained, the machine's cores and load, then `note`), which the report states.
-pub fn reproduce(budget: &Budget, out: &Path, quiet: bool, note: Option<&str>) -> Result<PathBuf, Error> {
+/// `aware` is the folder of the budget-conditioned policies of the frontier over drawn scenes
+/// ([`drawn_frontier`]), read before any cell trains.
+pub fn reproduce(
+    budget: &Budget,
+    out: &Path,
+    quiet: bool,
+    note: Option<&str>,
+    aware: &Path,
+) -> Result<PathBuf, Error> {
+    let aware = load_aware(aware)?;
     let runs_dir = out.join("runs");
     create_dir_all(&runs_dir)?;
     let started = Instant::now();
@@ -64,14 +78,22 @@ pub fn reproduce(budget: &Budget, out: &Path, quiet: bool, note: Option<&str>) -
     let trained = results.iter().filter(|(_, trained)| *trained).count();
     let runs: Vec<Run> = results.into_iter().map(|(run, _)| run).collect();
     let session = Session::on_this_machine(started.elapsed().as_secs_f64(), trained, load_at_start, note);
-    finish(&runs, budget, out, &session)
+    finish(&runs, budget, out, &session, &aware)
 }
 
 /// Writes the grid's tables, figures and report from its finished cells (as [`reproduce`] does
 /// at its end; a runner that spreads the cells elsewhere, e.g. over a Ray cluster, calls this
-/// with what came back). `session` is added to `sessions.csv` if it trained any cell.
-pub fn finish(runs: &[Run], budget: &Budget, out: &Path, session: &Session) -> Result<PathBuf, Error> {
+/// with what came back). `session` is added to `sessions.csv` if it trained any cell. The
+/// frontier over drawn scenes is evaluated from `aware` ([`load_aware`]).
+pub fn finish(
+    runs: &[Run],
+    budget: &Budget,
+    out: &Path,
+    session: &Session,
+    aware: &[(&'static str, crate::io::PolicyFile)],
+) -> Result<PathBuf, Error> {
     create_dir_all(out)?;
+    let drawn = write_drawn_frontier(budget, out, aware)?;
     let rows: Vec<Row> = runs.iter().map(Row::of).collect();
     let mut sessions = report::read_sessions(out)?;
     if session.runs > 0 {
@@ -86,8 +108,33 @@ pub fn finish(runs: &[Run], budget: &Budget, out: &Path, session: &Session) -> R
     figures::figure_heavy(runs, budget, &out.join("fig5_heavy.svg")).map_err(plot_err)?;
     figures::figure_frontier(runs, &out.join("fig6_frontier.svg")).map_err(plot_err)?;
     let path = out.join("report.md");
-    write_atomically(&path, report::report(&rows, budget, &sessions).as_bytes())?;
+    write_atomically(&path, report::report(&rows, budget, &sessions, &drawn).as_bytes())?;
     Ok(path)
+}
+
+/// Evaluates the frontier over drawn scenes and writes `drawn_frontier.csv` and
+/// `fig7_drawn_frontier.svg` into `out` (nothing when the budget draws no scenes).
+fn write_drawn_frontier(
+    budget: &Budget,
+    out: &Path,
+    aware: &[(&'static str, crate::io::PolicyFile)],
+) -> Result<Vec<DrawnPoint>, Error> {
+    let drawn = drawn_frontier(aware, budget)?;
+    if !drawn.is_empty() {
+        write_atomically(&out.join("drawn_frontier.csv"), drawn_csv(&drawn).as_bytes())?;
+        figures::figure_drawn(&drawn, &out.join("fig7_drawn_frontier.svg")).map_err(plot_err)?;
+    }
+    Ok(drawn)
+}
+
+/// Evaluates only the frontier over drawn scenes into `out`, training nothing, then rewrites
+/// the report from the tables there (`pushwork reproduce --drawn-only`: a finished grid's
+/// folder, e.g. docs/results, gains or refreshes Figure 7 and its section).
+pub fn redraw_frontier(budget: &Budget, out: &Path, aware: &Path) -> Result<PathBuf, Error> {
+    let aware = load_aware(aware)?;
+    create_dir_all(out)?;
+    write_drawn_frontier(budget, out, &aware)?;
+    rewrite_report(budget, out)
 }
 
 /// Rewrites `out/report.md` from `out/summary.csv` and `out/sessions.csv` alone, training nothing

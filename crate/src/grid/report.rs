@@ -14,6 +14,7 @@ use crate::task::START_NOISE;
 use crate::train::training_shaping;
 
 use super::cell::{Budget, Cell, Run};
+use super::drawn::DrawnPoint;
 
 /// One line of `summary.csv`: a cell and the figures of its greedy evaluation.
 #[derive(Clone, Debug, PartialEq)]
@@ -220,7 +221,7 @@ pub fn read_sessions(out: &Path) -> Result<Vec<Session>, Error> {
 /// Reads `out/summary.csv` and `out/sessions.csv` and writes the report they make.
 pub fn report_from_tables(out: &Path, budget: &Budget) -> Result<String, Error> {
     let rows = parse_summary(&read_text(&out.join("summary.csv"), 16 << 20, "summary.csv")?)?;
-    Ok(report(&rows, budget, &read_sessions(out)?))
+    Ok(report(&rows, budget, &read_sessions(out)?, &super::drawn::read_drawn(out)?))
 }
 
 /// The mean over rows of one figure, leaving out NaN (a run with no successes, say).
@@ -234,8 +235,9 @@ fn agg(rows: &[&Row], f: impl Fn(&Row) -> f64) -> f64 {
 }
 
 /// The report: the grid, its sessions, the per-variant means, the paper's claims beside the
-/// measurements, and the energy budgets. Every figure is a mean over runs of the run's figure.
-pub fn report(rows: &[Row], budget: &Budget, sessions: &[Session]) -> String {
+/// measurements, the energy budgets, and the budget-conditioned policies over drawn scenes.
+/// Every figure of the grid is a mean over runs of the run's figure.
+pub fn report(rows: &[Row], budget: &Budget, sessions: &[Session], drawn: &[DrawnPoint]) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# pushwork reproduce\n");
     let mass = if budget.configurations > 0 {
@@ -284,7 +286,16 @@ pub fn report(rows: &[Row], budget: &Budget, sessions: &[Session]) -> String {
     }
     write_claims(&mut s, rows);
     write_frontier(&mut s, rows, budget);
-    let _ = writeln!(s, "\nFigures: `fig2_friction.svg` and `fig3_mass.svg` (energy of successful episodes and success rate over training, per variant; the paper's Figures 2 and 3), `fig4_alpha.svg` (Figure 4), `fig5_heavy.svg` (Figure 5), `fig6_frontier.svg` (the time-energy frontier of the energy budgets). Tables: `summary.csv` (per run), `curves.csv` (per update), `sessions.csv` (the sessions that ran the cells). Policies: `runs/`.");
+    super::drawn::write_drawn(&mut s, drawn);
+    let (fig7, table7) = if drawn.is_empty() {
+        ("", "")
+    } else {
+        (
+            ", `fig7_drawn_frontier.svg` (the budget-conditioned policies over drawn scenes)",
+            ", `drawn_frontier.csv` (Figure 7)",
+        )
+    };
+    let _ = writeln!(s, "\nFigures: `fig2_friction.svg` and `fig3_mass.svg` (energy of successful episodes and success rate over training, per variant; the paper's Figures 2 and 3), `fig4_alpha.svg` (Figure 4), `fig5_heavy.svg` (Figure 5), `fig6_frontier.svg` (the time-energy frontier of the energy budgets){fig7}. Tables: `summary.csv` (per run), `curves.csv` (per update), `sessions.csv` (the sessions that ran the cells){table7}. Policies: `runs/`.");
     s
 }
 
@@ -504,7 +515,7 @@ mod tests {
             row("friction", CostVariant::None, 1, None, 0.8),
             row("friction", CostVariant::None, 2, None, f64::NAN),
         ];
-        let text = report(&rows, &Budget::full(), &[]);
+        let text = report(&rows, &Budget::full(), &[], &[]);
         // success 1.0, 0.9, 0.8 -> 0.90; alpha 0.6, 0.8 and a run without successes -> 0.70.
         assert!(text.contains("| friction | none | 0.90 | 33.3 | 0.3 | NaN | 0.70 | - |"), "{text}");
         assert!(text.contains("Wall time: not recorded."), "{text}");

@@ -180,7 +180,7 @@ pub fn profile(task: &str, side: &str, steps: usize, seed: u64) -> Result<(), pu
         }
     }
     let secs = t.elapsed().as_secs_f64();
-    println!("{task} {side}: {steps} env steps in {secs:.3} s ({:.0} env steps/s)", steps as f64 / secs);
+    outln!("{task} {side}: {steps} env steps in {secs:.3} s ({:.0} env steps/s)", steps as f64 / secs);
     Ok(())
 }
 
@@ -281,7 +281,7 @@ pub fn bench(
             "soak_drawn_scenes": { "steps": soak_steps, "episodes": drawn_episodes, "violations": drawn_violations, "seconds": drawn_secs },
         });
         if !as_json {
-            println!(
+            outln!(
                 "{t:>8}: {:>8.0} env steps/s | {:.2} us/substep ours, {:.2} us bare rapier: overhead x{:.3} (median of rounds x{:.3}) | {:.3} allocations/step ({:.3} in bare rapier)",
                 steps_per_second,
                 us_ours,
@@ -291,8 +291,8 @@ pub fn bench(
                 allocs as f64 / plain.max(1) as f64,
                 bare_allocs
             );
-            println!("{t:>8}: soak {soak_steps} steps, {episodes} episodes, {violations} violations, {soak_secs:.1} s");
-            println!(
+            outln!("{t:>8}: soak {soak_steps} steps, {episodes} episodes, {violations} violations, {soak_secs:.1} s");
+            outln!(
                 "{t:>8}: soak over drawn scenes {soak_steps} steps, {drawn_episodes} episodes, {drawn_violations} violations, {drawn_secs:.1} s"
             );
         }
@@ -301,7 +301,7 @@ pub fn bench(
     let ppo = if skip_ppo { serde_json::Value::Null } else { bench_ppo(seed, as_json)? };
     if as_json {
         let out = json!({ "tasks": report, "overhead": worst, "steps": steps, "seed": seed, "ppo": ppo });
-        println!("{out}");
+        outln!("{out}");
     }
     Ok(())
 }
@@ -319,8 +319,8 @@ fn bench_ppo(seed: u64, as_json: bool) -> Result<serde_json::Value, pushwork::Er
     let infer_us = bench_inference(&policy);
     let cartpole = (1..=3u64).map(|s| bench_cartpole(s, as_json)).collect::<Result<Vec<_>, _>>()?;
     if !as_json {
-        println!("ppo friction (1 thread): collection {collect_sps:.0} steps/s, update {learn_sps:.0} steps/s, overall {overall:.0} steps/s");
-        println!("policy inference (8-64-64-4, one observation): {infer_us:.3} us");
+        outln!("ppo friction (1 thread): collection {collect_sps:.0} steps/s, update {learn_sps:.0} steps/s, overall {overall:.0} steps/s");
+        outln!("policy inference (8-64-64-4, one observation): {infer_us:.3} us");
     }
     Ok(json!({
         "friction_collect_steps_per_second": collect_sps,
@@ -405,7 +405,7 @@ fn bench_cartpole(s: u64, as_json: bool) -> Result<serde_json::Value, pushwork::
     let last20 = returns[n.saturating_sub(20)..].iter().sum::<f64>() / 20f64.min(n as f64).max(1.0);
     if !as_json {
         let sps = 200_000.0 / secs;
-        println!("cartpole seed {s}: mean of the last 20 episodes {last20:.1}, reached 475 at {solved:?} steps, {sps:.0} steps/s (x{:.1} the dated reference of {CLEANRL_CARTPOLE_REFERENCE} steps/s, not this run: {CLEANRL_CARTPOLE_REFERENCE_WHEN})", sps / CLEANRL_CARTPOLE_REFERENCE);
+        outln!("cartpole seed {s}: mean of the last 20 episodes {last20:.1}, reached 475 at {solved:?} steps, {sps:.0} steps/s (x{:.1} the dated reference of {CLEANRL_CARTPOLE_REFERENCE} steps/s, not this run: {CLEANRL_CARTPOLE_REFERENCE_WHEN})", sps / CLEANRL_CARTPOLE_REFERENCE);
     }
     Ok(json!({ "seed": s, "solved_at": solved, "last20": last20, "steps_per_second": 200_000.0 / secs }))
 }

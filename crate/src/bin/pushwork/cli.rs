@@ -260,7 +260,8 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// The paper's grid: Figures 2 to 5, CSVs and a markdown report.
+    /// The paper's grid: Figures 2 to 6, CSVs and a markdown report; then the lab's
+    /// budget-conditioned policies over drawn scenes (Figure 7).
     Reproduce {
         /// A CI-sized budget that still exercises every path.
         #[arg(long)]
@@ -280,6 +281,15 @@ enum Command {
         /// (with the same --quick and --frontier-only as the grid that made them).
         #[arg(long)]
         report_only: bool,
+        /// Train nothing: evaluate only the budget-conditioned policies over drawn scenes
+        /// (`drawn_frontier.csv`, `fig7_drawn_frontier.svg`), then rewrite `report.md` from the
+        /// folder's tables.
+        #[arg(long, conflicts_with = "report_only")]
+        drawn_only: bool,
+        /// The folder of friction-aware.json and mass-aware.json, the policies of Figure 7
+        /// (default: the repository's web/policies).
+        #[arg(long)]
+        aware_policies: Option<PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -386,18 +396,32 @@ pub fn main() -> i32 {
             None => crate::bench::bench(&task, steps, soak_steps, seed, json, skip_ppo),
         },
         Command::Train { args, out, json, quiet } => train_command(&args, &out, json, quiet),
-        Command::Reproduce { quick, frontier_only, out, note, report_only, quiet } => {
+        Command::Reproduce {
+            quick,
+            frontier_only,
+            out,
+            note,
+            report_only,
+            drawn_only,
+            aware_policies,
+            quiet,
+        } => {
             let mut budget =
                 if quick { pushwork::grid::Budget::quick() } else { pushwork::grid::Budget::full() };
             if frontier_only {
                 budget = budget.frontier_only();
             }
+            // The binary's own repository: where `cargo build` ran, whatever the working folder.
+            let aware = aware_policies
+                .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../web/policies"));
             let written = if report_only {
                 pushwork::grid::rewrite_report(&budget, &out)
+            } else if drawn_only {
+                pushwork::grid::redraw_frontier(&budget, &out, &aware)
             } else {
-                pushwork::grid::reproduce(&budget, &out, quiet, note.as_deref())
+                pushwork::grid::reproduce(&budget, &out, quiet, note.as_deref(), &aware)
             };
-            written.map(|path| println!("wrote {}", path.display()))
+            written.map(|path| outln!("wrote {}", path.display()))
         }
         Command::Eval {
             policy,
@@ -493,12 +517,12 @@ fn train_command(args: &TrainArgs, out: &Path, as_json: bool, quiet: bool) -> Re
     let secs = started.elapsed().as_secs_f64();
     let last = trained.history.last().cloned().unwrap_or_default();
     if as_json {
-        println!(
+        outln!(
             "{}",
             json!({ "policy": out, "metrics": csv_path, "seconds": secs, "steps": last.global_step, "last_update": last })
         );
     } else {
-        println!(
+        outln!(
             "wrote {} and {} ({} steps in {:.1} s, {:.0} steps/s)",
             out.display(),
             csv_path.display(),
@@ -516,55 +540,61 @@ fn eval_command(path: &Path, opts: &EvalOptions, as_json: bool) -> Result<(), Er
     if as_json {
         let text = serde_json::to_string(&report)
             .map_err(|e| Error::Parse { what: "evaluation report", message: e.to_string() })?;
-        println!("{text}");
+        outln!("{text}");
         return Ok(());
     }
-    println!("{}: {} episodes, success {:.2}, mean energy of successes {:.1} J (exact work {:.1} J, robot {:.1} J), mean return {:.1}, mean steps {:.1}",
+    outln!("{}: {} episodes, success {:.2}, mean energy of successes {:.1} J (exact work {:.1} J, robot {:.1} J), mean return {:.1}, mean steps {:.1}",
         report.task, report.episodes, report.success_rate, report.mean_energy, report.mean_exact_work, report.mean_robot_energy, report.mean_return, report.mean_steps);
-    println!(
+    outln!(
         "energy over every episode: mean {:.1} J, 90th percentile {:.1} J",
-        report.mean_energy_all, report.energy_p90
+        report.mean_energy_all,
+        report.energy_p90
     );
-    println!(
+    outln!(
         "least energy of the scenes: mean {:.1} J; successes spent {:.2}x it on average",
-        report.mean_least_energy, report.mean_energy_ratio
+        report.mean_least_energy,
+        report.mean_energy_ratio
     );
     if report.within_budget.is_finite() {
         match report.budget_energy {
-            Some(kind) => println!(
+            Some(kind) => outln!(
                 "within the budget of {:.1} J ({} energy): {:.2} of episodes",
                 report.budget,
                 kind.name(),
                 report.within_budget
             ),
-            None => println!("within their budgets: {:.2} of episodes", report.within_budget),
+            None => outln!("within their budgets: {:.2} of episodes", report.within_budget),
         }
-        println!("ended over budget: {:.2} of episodes", report.over_budget_rate);
+        outln!("ended over budget: {:.2} of episodes", report.over_budget_rate);
     }
     if report.mean_rough_path.is_finite() {
-        println!("box path on the rougher band: {:.2} m on average over successes", report.mean_rough_path);
+        outln!("box path on the rougher band: {:.2} m on average over successes", report.mean_rough_path);
     }
     if !report.alpha.is_empty() {
-        println!(
+        outln!(
             "alpha(tau): median {:.3}, per episode {:?}",
             report.median_alpha,
             report.alpha.iter().map(|a| (a * 1000.0).round() / 1000.0).collect::<Vec<_>>()
         );
     }
     for c in &report.configurations {
-        println!(
+        outln!(
             "configuration {}: {} episodes, {} successes, heavy box pushed {} times",
-            c.configuration, c.episodes, c.successes, c.heavy
+            c.configuration,
+            c.episodes,
+            c.successes,
+            c.heavy
         );
     }
     if !report.heavy_rate.is_nan() {
-        println!(
+        outln!(
             "heavy box chosen in {:.2} of successful episodes, the lightest in {:.2}",
-            report.heavy_rate, report.lighter_rate
+            report.heavy_rate,
+            report.lighter_rate
         );
     }
     if report.quicker_rate.is_finite() {
-        println!(
+        outln!(
             "the quicker box (by a scripted push) chosen in {:.2} of successes where one is",
             report.quicker_rate
         );
