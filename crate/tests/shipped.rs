@@ -316,3 +316,21 @@ fn the_friction_default_pair_the_physics_aware_policy_keeps_its_budget_and_follo
         habit.mean_rough_path
     );
 }
+
+/// The physics-aware recipes the seed sweep trains (`Recipe::aware`) are the ones that made the
+/// shipped policies: mass-aware's recorded command exactly, and friction-aware's first stage as
+/// `scripts/make-policies.sh` runs it.
+#[test]
+fn the_sweeps_physics_aware_recipes_are_the_shipped_ones() {
+    use pushwork::train::Recipe;
+    let mass = load("mass-aware");
+    assert_eq!(Recipe::aware("mass-aware").unwrap().command("web/policies/mass-aware.json"), mass.command);
+    let script = std::fs::read_to_string(format!("{}/scripts/make-policies.sh", root())).unwrap();
+    let stage1 =
+        script.lines().find(|l| l.contains("--steps 24000000")).expect("friction-aware's first stage");
+    let want = flags(stage1.trim().trim_matches('"'));
+    let got = flags(&Recipe::aware("friction-aware").unwrap().command("x.json"));
+    assert_eq!(got.into_iter().filter(|(k, _)| k != "out").collect::<BTreeMap<_, _>>(), want);
+    let e = Recipe::aware("friction-none").unwrap_err().to_string();
+    assert!(e.contains("friction-none"), "{e}");
+}

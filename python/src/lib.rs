@@ -479,6 +479,13 @@ fn default_recipe_json() -> PyResult<String> {
     serde_json::to_string(&Recipe::default()).map_err(|e| json_err("recipe", e))
 }
 
+/// A physics-aware recipe by name (`friction-aware`, `mass-aware`: `Recipe::aware`) as JSON text.
+#[pyfunction]
+fn aware_recipe_json(name: &str) -> PyResult<String> {
+    let r = Recipe::aware(name).map_err(to_py)?;
+    serde_json::to_string(&r).map_err(|e| json_err("recipe", e))
+}
+
 #[pymodule]
 fn _pushwork(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PushworkError", m.py().get_type::<PushworkError>())?;
@@ -496,6 +503,7 @@ fn _pushwork(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cost_variants, m)?)?;
     m.add_function(wrap_pyfunction!(budget_rule_json, m)?)?;
     m.add_function(wrap_pyfunction!(default_recipe_json, m)?)?;
+    m.add_function(wrap_pyfunction!(aware_recipe_json, m)?)?;
     grid::register(m)?;
     Ok(())
 }

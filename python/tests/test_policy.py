@@ -93,3 +93,30 @@ def test_bad_policy_input():
         pushwork.Policy.from_json('{"format": "pushwork-policy"}')
     with pytest.raises(PushworkError, match="read"):
         pushwork.Policy("/nonexistent/policy.json")
+
+
+def test_evaluate_takes_drawn_and_named_scenes_as_the_cli_does(cli, root):
+    import subprocess
+
+    path = root / "web" / "policies" / "mass-aware.json"
+    pol = pushwork.Policy(str(path))
+    for scenes, extra in [("random", ["--scene-seed", "4242"]), ("mass-near-1", [])]:
+        rep = pol.evaluate(episodes=5, seed=17, start_noise=0.0, scenes=scenes, scene_seed=4242, budget="2x",
+                           scripted=scenes == "random")
+        out = subprocess.run([cli, "eval", "--policy", str(path), "--episodes", "5", "--seed", "17", "--start-noise",
+                              "0", "--scenes", scenes, "--budget-rule", "2x", "--json"]
+                             + extra + (["--scripted"] if scenes == "random" else []),
+                             check=True, capture_output=True, text=True).stdout
+        want = json.loads(out)
+        for k in ("success_rate", "mean_energy_all", "within_budget", "lighter_rate", "quicker_rate", "mean_steps"):
+            assert rep[k] == want[k], (scenes, k)
+    # Drawn scenes differ from the task's own (the paper's eight configurations).
+    own = pol.evaluate(episodes=5, seed=17, start_noise=0.0)
+    drawn = pol.evaluate(episodes=5, seed=17, start_noise=0.0, scenes="random", scene_seed=4242)
+    assert own["mean_least_energy"] != drawn["mean_least_energy"]
+    for bad in (3, ["random"]):
+        with pytest.raises(TypeError):
+            pol.evaluate(episodes=1, scenes=bad)
+    with pytest.raises(PushworkError) as e:
+        pol.evaluate(episodes=1, scenes="stairs")
+    assert "stairs" in str(e.value)

@@ -190,6 +190,40 @@ impl Recipe {
         Recipe { task: task.into(), cost, ..Recipe::default() }
     }
 
+    /// The recipe of a physics-aware policy trained from scratch, as `scripts/make-policies.sh`
+    /// runs it: `mass-aware` (the shipped policy's own command) and `friction-aware` (its first
+    /// stage, which the shipped file fine-tunes twice). The seed sweep (`python -m
+    /// pushwork.sweep`) trains these with other seeds.
+    pub fn aware(name: &str) -> Result<Recipe, Error> {
+        let (task, shaping, budget_rule, approach, budget_after, steps) = match name {
+            "friction-aware" => ("friction", 10.0, "drawn:0.3:1.1-2.5", 2.0, 0.25, 24_000_000),
+            "mass-aware" => ("mass", 30.0, "drawn:0.3:1.1-3", 5.0, 0.3, 14_000_000),
+            _ => return Err(Error::UnknownName { what: "physics-aware recipe", name: name.to_string() }),
+        };
+        Ok(Recipe {
+            task: task.into(),
+            cost: CostVariant::None,
+            steps,
+            shaping: Some(shaping),
+            start_noise: 0.0,
+            observation: Some(ObservationFrame::Scene),
+            drawn_scenes: true,
+            budget_rule: BudgetRule::parse(budget_rule)?,
+            approach_shaping: approach,
+            behind_share: 0.3,
+            budget_after,
+            energy_shaping: 10.0,
+            ppo: PpoOverrides {
+                num_envs: Some(32),
+                minibatch_size: Some(1024),
+                update_epochs: Some(4),
+                hidden: Some(vec![128, 128]),
+                ..PpoOverrides::default()
+            },
+            ..Recipe::default()
+        })
+    }
+
     /// The shaping weight this recipe trains with.
     pub fn shaping(&self) -> f64 {
         self.shaping.unwrap_or_else(|| training_shaping(&self.task))

@@ -266,6 +266,17 @@ export interface EvalOptions {
   configuration?: number;
   /** Physics edits, as `new Env`'s options. */
   env?: EnvOptions;
+  /** "task" (default: the policy's own), "random" (drawn from the task's distribution: episode i
+   * with `sceneSeed + i`), or a paper's scene by name ("friction", "mass-0" to "mass-7",
+   * "mass-near-0" to "mass-near-3"). */
+  scenes?: string;
+  /** The seed of the first drawn scene (default 0). */
+  sceneSeed?: number;
+  /** The budget each episode is given and its policy sees: "none" (default), "90J", "1.3x" of
+   * the scene's least energy. */
+  budgetRule?: string;
+  /** Time a scripted push of each box too (mass tasks), for `quickerRate` (default false). */
+  scripted?: boolean;
 }
 
 export interface ConfigurationCounts { configuration: number; episodes: number; successes: number; heavy: number; }

@@ -89,12 +89,25 @@ class Policy:
         return PushEnv(config=cfg, **kwargs)
 
     def evaluate(self, episodes: int = 30, seed: int = 0, start_noise: float = START_NOISE, edits: Optional[dict] = None,
-                 trajectories: bool = False, budget: Any = None) -> dict:
+                 trajectories: bool = False, budget: Any = None, scenes: Optional[str] = None,
+                 scene_seed: int = 0, scripted: bool = False) -> dict:
         """`pushwork eval`: greedy episodes on the policy's task; the report as a dict. `budget` is
         every episode's energy budget, seen by a physics-aware policy (`--budget-rule`: None or
-        "none", "90J", "1.3x" of the scene's least energy)."""
+        "none", "90J", "1.3x" of the scene's least energy). `scenes` (`--scenes`): None or "task"
+        for the policy's own, "random" for scenes drawn from the task's distribution (episode i
+        with `scene_seed + i`), or a paper's scene by name ("friction", "mass-0" to "mass-7",
+        "mass-near-0" to "mass-near-3"). `scripted`: time a scripted push of each box too (mass
+        tasks), for the report's `quicker_rate`."""
         opts = {"episodes": episodes, "seed": seed, "start_noise": start_noise, "trajectories": trajectories,
-                "budget_rule": budget_rule(budget)}
+                "budget_rule": budget_rule(budget), "scripted": scripted}
+        if scenes is None or scenes == "task":
+            opts["scenes"] = {"kind": "task"}
+        elif scenes == "random":
+            opts["scenes"] = {"kind": "random", "seed": scene_seed}
+        elif isinstance(scenes, str):
+            opts["scenes"] = {"kind": "named", "name": scenes}
+        else:
+            raise TypeError(f"scenes must be None, 'task', 'random' or a scene's name, got {scenes!r}")
         if edits:
             opts["edits"] = edits
         return json.loads(self._p.evaluate_json(to_json(opts, "eval options")))
