@@ -10,14 +10,14 @@ use pyo3::prelude::*;
 use pushwork::grid::{Budget, Cell};
 use pushwork::Error;
 
-use crate::{json_err, to_py};
+use crate::{from_json, json_err, to_py};
 
 fn budget_from(text: &str) -> PyResult<Budget> {
-    serde_json::from_str(text).map_err(|e| json_err("grid budget", e))
+    from_json("grid budget", text)
 }
 
 fn cell_from(text: &str) -> PyResult<Cell> {
-    serde_json::from_str(text).map_err(|e| json_err("grid cell", e))
+    from_json("grid cell", text)
 }
 
 /// A named budget (`quick`, `full`, `frontier`, `frontier-quick`) as JSON text.

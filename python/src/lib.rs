@@ -52,6 +52,20 @@ pub(crate) fn json_err(what: &'static str, e: serde_json::Error) -> PyErr {
     to_py(Error::Parse { what, message: e.to_string() })
 }
 
+/// Reads `T` from JSON text, an error naming the field at fault by its path (`sampled: invalid
+/// type: string "yes", expected a boolean`), where serde_json alone gives only a column of the
+/// text that Python built.
+pub(crate) fn from_json<T: serde::de::DeserializeOwned>(what: &'static str, text: &str) -> PyResult<T> {
+    serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(text)).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner().to_string();
+        let inner = inner.rfind(" at line ").map_or(inner.as_str(), |i| &inner[..i]);
+        let message =
+            if path.is_empty() || path == "." { inner.to_string() } else { format!("{path}: {inner}") };
+        to_py(Error::Parse { what, message })
+    })
+}
+
 /// A task config from JSON text (validated).
 fn config_from_json(text: &str) -> PyResult<TaskConfig> {
     TaskConfig::from_json(text).map_err(to_py)
@@ -373,8 +387,7 @@ impl Policy {
     /// Greedy evaluation with `pushwork eval`'s metrics; `options_json` is an `EvalOptions`
     /// document. Returns the report as JSON text.
     fn evaluate_json(&self, py: Python<'_>, options_json: &str) -> PyResult<String> {
-        let opts: pushwork::eval::EvalOptions =
-            serde_json::from_str(options_json).map_err(|e| json_err("eval options", e))?;
+        let opts: pushwork::eval::EvalOptions = from_json("eval options", options_json)?;
         let file = &self.file;
         let report = py.detach(|| pushwork::eval::evaluate_file(file, &opts)).map_err(to_py)?;
         serde_json::to_string(&report).map_err(|e| json_err("evaluation report", e))
@@ -394,7 +407,7 @@ fn train(
     progress: Option<Py<PyAny>>,
     threads: usize,
 ) -> PyResult<String> {
-    let mut recipe: Recipe = serde_json::from_str(recipe_json).map_err(|e| json_err("recipe", e))?;
+    let mut recipe: Recipe = from_json("recipe", recipe_json)?;
     recipe.threads = threads;
     recipe.validate().map_err(to_py)?;
     let out_path = out.clone().unwrap_or_else(|| "policy.json".into());
@@ -431,7 +444,7 @@ fn train(
 /// The `pushwork train ...` command of a recipe (JSON), writing `out`.
 #[pyfunction]
 fn recipe_command(recipe_json: &str, out: &str) -> PyResult<String> {
-    let recipe: Recipe = serde_json::from_str(recipe_json).map_err(|e| json_err("recipe", e))?;
+    let recipe: Recipe = from_json("recipe", recipe_json)?;
     recipe.validate().map_err(to_py)?;
     Ok(recipe.command(out))
 }
@@ -455,7 +468,7 @@ fn task_config_json(name: &str) -> PyResult<String> {
 #[pyfunction]
 fn apply_edits(config_json: &str, edits_json: &str) -> PyResult<String> {
     let cfg = config_from_json(config_json)?;
-    let edits: Edits = serde_json::from_str(edits_json).map_err(|e| json_err("edits", e))?;
+    let edits: Edits = from_json("edits", edits_json)?;
     let cfg = edits.apply(cfg).map_err(to_py)?;
     serde_json::to_string(&cfg).map_err(|e| json_err("task config", e))
 }
