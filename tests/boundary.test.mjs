@@ -344,6 +344,38 @@ test('calls on freed objects and with foreign objects throw Errors', () => {
   }
 });
 
+test('a sampled evaluation draws repeatably from the policy and records the actions it played', () => {
+  const policy = new m.Policy(readFileSync(path.join(ROOT, 'web', 'policies', 'mass-aware.json'), 'utf8'));
+  const opts = { episodes: 3, seed: 31, startNoise: 0, scenes: 'random', sceneSeed: 77, trajectories: true };
+  const greedy = m.evaluatePolicy(policy, opts);
+  const sampled = m.evaluatePolicy(policy, { ...opts, sampled: true });
+  assert.deepEqual(m.evaluatePolicy(policy, { ...opts, sampled: true }), sampled, 'the same seed, the same draws');
+  for (const r of [greedy, sampled]) for (const e of r.runs) assert.equal(e.actions.length, e.summary.steps);
+  assert.notDeepEqual(sampled.runs.map((e) => e.actions), greedy.runs.map((e) => e.actions));
+  // Replayed in an env of the same scene and seed, the recorded actions give the same episode.
+  const e = sampled.runs[0];
+  const env = new m.Env('mass', { config: e.scene, cost: 'none' });
+  env.reset(opts.seed);
+  for (const a of e.actions) env.step(a);
+  assert.deepEqual(env.episode().summary, e.summary);
+  assert.throws(() => m.evaluatePolicy(policy, { ...opts, sampled: 'yes' }), (err) => err instanceof Error && /sampled/.test(err.message));
+  policy.free();
+  env.free();
+});
+
+test('detourGain evaluates over the drawn friction scenes where a detour along the slippery band pays, and only there', () => {
+  const policy = new m.Policy(readFileSync(path.join(ROOT, 'web', 'policies', 'friction-aware.json'), 'utf8'));
+  const r = m.evaluatePolicy(policy, { episodes: 3, startNoise: 0, scenes: 'random', sceneSeed: 55, detourGain: 1.3 });
+  for (const e of r.runs) {
+    assert.ok(e.slipperyReachesGoal && e.straightEnergy >= 1.3 * e.summary.leastEnergy, JSON.stringify(e.summary));
+  }
+  const refused = (opts, re) => assert.throws(() => m.evaluatePolicy(policy, opts), (e) => e instanceof Error && re.test(e.message), JSON.stringify(opts));
+  refused({ episodes: 1, detourGain: 1.3 }, /detourGain: needs scenes: "random"/);
+  refused({ episodes: 1, scenes: 'random', detourGain: 0.5 }, /detourGain: 1 to 10/);
+  refused({ episodes: 1, scenes: 'random', detourGain: 'far' }, /detourGain/);
+  policy.free();
+});
+
 test('an option at fault is named by its path, at any depth, also inside a tagged option', () => {
   const says = (f, text) => assert.throws(f, (e) => e instanceof Error && e.message.startsWith(text), `${f}: ${text}`);
   const trainer = (budgetRule) => () => new m.Trainer({ task: 'friction', drawnScenes: true, observation: 'scene', budgetRule });

@@ -285,3 +285,60 @@ fn fine_tuning_starts_from_the_policy_and_trains_on_the_given_scene() {
     assert_ne!(tuned.policy, start.policy);
     assert_eq!(tuned.task_config.as_ref().unwrap().floor.mu_above, 0.6);
 }
+
+/// A sampled evaluation draws its actions from the policy's distribution (every action of a
+/// near-uniform fresh policy in about its share), repeatably for a seed, and the actions an
+/// episode records are the ones it played: replayed in a fresh env they give the same episode.
+#[test]
+fn a_sampled_evaluation_draws_from_the_policy_repeatably_and_records_what_it_played() {
+    use pushwork::eval::{evaluate, EvalOptions};
+    let mut rng = <pushwork::math::SeededRng as rand_xoshiro::rand_core::SeedableRng>::seed_from_u64(4);
+    let policy = pushwork::rl::Policy::new(8, 4, &[16, 16], &mut rng);
+    let mut task = TaskConfig::friction();
+    task.max_steps = 200;
+    let opts =
+        EvalOptions { episodes: 4, seed: 11, trajectories: true, sampled: true, ..EvalOptions::default() };
+    let r = evaluate(&policy, &task, CostVariant::None, &opts).unwrap();
+    let mut counts = [0usize; 4];
+    for e in &r.runs {
+        assert_eq!(e.actions.len(), e.summary.steps as usize);
+        e.actions.iter().for_each(|&a| counts[a as usize] += 1);
+    }
+    let n = counts.iter().sum::<usize>() as f64;
+    assert!(n >= 400.0, "{n} steps");
+    for (a, c) in counts.iter().enumerate() {
+        let share = *c as f64 / n;
+        assert!((0.15..0.35).contains(&share), "action {a} in {share:.3} of {n} sampled steps: {counts:?}");
+    }
+    // Greedy, the same policy plays one action nearly always.
+    let greedy =
+        evaluate(&policy, &task, CostVariant::None, &EvalOptions { sampled: false, ..opts.clone() }).unwrap();
+    let mut g = [0usize; 4];
+    greedy.runs.iter().flat_map(|e| &e.actions).for_each(|&a| g[a as usize] += 1);
+    assert!(*g.iter().max().unwrap() as f64 >= 0.9 * g.iter().sum::<usize>() as f64, "greedy {g:?}");
+    // The same seed, the same episodes; an episode is its seed's, whatever run it is in; another
+    // seed, other draws.
+    // (Compared as Debug text, where NaN equals NaN.)
+    let again = evaluate(&policy, &task, CostVariant::None, &opts).unwrap();
+    assert!(format!("{again:?}") == format!("{r:?}"), "another run of the same sampled evaluation differs");
+    let later =
+        evaluate(&policy, &task, CostVariant::None, &EvalOptions { seed: 12, ..opts.clone() }).unwrap();
+    assert!(
+        format!("{:?}", later.runs[0]) == format!("{:?}", r.runs[1]),
+        "episode of seed 12 differs between runs"
+    );
+    assert_ne!(r.runs[0].actions, r.runs[1].actions);
+    // Replaying the recorded actions reproduces each episode.
+    for (i, e) in r.runs.iter().enumerate() {
+        let mut cfg = task.clone();
+        cfg.shaping = 0.0;
+        cfg.start_noise = opts.start_noise;
+        let mut env = Env::new(cfg, CostVariant::None).unwrap();
+        env.reset(opts.seed + i as u64).unwrap();
+        for &a in &e.actions {
+            env.step(a as i64).unwrap();
+        }
+        let replayed = &env.recorder().summary;
+        assert!(format!("{replayed:?}") == format!("{:?}", e.summary), "episode {i} replayed: {replayed:?}");
+    }
+}

@@ -239,6 +239,72 @@ fn evaluation_draws_scenes_and_measures_each_episode_against_its_own_budget() {
     assert!(evaluate(&policy, &cfg, CostVariant::None, &bad).is_err());
 }
 
+/// `detour_gain` evaluates over the drawn scenes where a detour along the slippery band pays
+/// that much, and only there; a recipe trains on a share of them; both are refused elsewhere.
+#[test]
+fn evaluation_and_training_take_the_scenes_where_a_detour_pays() {
+    let mut cfg = TaskConfig::friction();
+    cfg.observation = ObservationFrame::Scene;
+    let env = Env::new(cfg.clone(), CostVariant::None).unwrap();
+    let policy = Policy::new(env.observation_size(), 4, &[16], &mut SeededRng::seed_from_u64(2));
+    let opts = EvalOptions {
+        episodes: 6,
+        start_noise: 0.0,
+        scenes: EvalScenes::Random { seed: 91 },
+        detour_gain: Some(1.3),
+        trajectories: true,
+        ..Default::default()
+    };
+    let report = evaluate(&policy, &cfg, CostVariant::None, &opts).unwrap();
+    for run in &report.runs {
+        assert!(run.slippery_reaches_goal, "{:?}", run.scene.as_ref().unwrap().floor);
+        assert!(
+            run.straight_energy >= 1.3 * run.summary.least_energy,
+            "{} {}",
+            run.straight_energy,
+            run.summary.least_energy
+        );
+    }
+    let plain =
+        evaluate(&policy, &cfg, CostVariant::None, &EvalOptions { detour_gain: None, ..opts.clone() })
+            .unwrap();
+    assert!(plain.runs.iter().filter(|r| r.straight_energy >= 1.3 * r.summary.least_energy).count() < 6);
+    for (bad, why) in [
+        (EvalOptions { scenes: EvalScenes::Task, ..opts.clone() }, "drawn scenes"),
+        (EvalOptions { detour_gain: Some(0.9), ..opts.clone() }, "detour_gain"),
+        (EvalOptions { detour_gain: Some(f64::NAN), ..opts.clone() }, "detour_gain"),
+    ] {
+        let e = evaluate(&policy, &cfg, CostVariant::None, &bad).unwrap_err().to_string();
+        assert!(e.contains("detour_gain") && e.contains(why), "{e}");
+    }
+    let mass = TaskConfig::mass();
+    let mass_policy = Policy::new(
+        Env::new(mass.clone(), CostVariant::None).unwrap().observation_size(),
+        4,
+        &[8],
+        &mut SeededRng::seed_from_u64(3),
+    );
+    let e = evaluate(&mass_policy, &mass, CostVariant::None, &EvalOptions { episodes: 1, ..opts.clone() })
+        .unwrap_err();
+    assert!(e.to_string().contains("friction task"), "{e}");
+    // Training: the recipe's share and gain reach the distribution and its command.
+    let recipe = Recipe {
+        drawn_scenes: true,
+        observation: Some(ObservationFrame::Scene),
+        detour_share: 0.3,
+        detour_gain: 1.2,
+        ..Recipe::new("friction", CostVariant::None)
+    };
+    let Layout::Drawn { scenes } = recipe.task_config().unwrap().layout else { panic!("drawn") };
+    assert_eq!((scenes.detour_share, scenes.detour_gain), (0.3, 1.2));
+    assert!(recipe.command("p.json").contains("--detour-share 0.3 --detour-gain 1.2"));
+    let fixed = Recipe { drawn_scenes: false, ..recipe.clone() };
+    assert!(fixed.validate().unwrap_err().to_string().contains("detour_share"));
+    let on_mass = Recipe { task: "mass".into(), ..recipe };
+    let e = on_mass.task_config().map(|_| ()).and_then(|_| on_mass.validate()).unwrap_err().to_string();
+    assert!(e.contains("detour_share"), "{e}");
+}
+
 #[test]
 fn a_recipe_trains_on_its_tasks_named_scenes_beside_the_drawn_ones() {
     use pushwork::train::paper_scene_names;

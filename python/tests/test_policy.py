@@ -120,3 +120,42 @@ def test_evaluate_takes_drawn_and_named_scenes_as_the_cli_does(cli, root):
     with pytest.raises(PushworkError) as e:
         pol.evaluate(episodes=1, scenes="stairs")
     assert "stairs" in str(e.value)
+
+
+def test_a_sampled_evaluation_is_the_clis_and_records_its_actions(cli, root):
+    import subprocess
+
+    path = root / "web" / "policies" / "mass-aware.json"
+    pol = pushwork.Policy(str(path))
+    kw = dict(episodes=4, seed=23, start_noise=0.0, scenes="random", scene_seed=606, trajectories=True)
+    sampled = pol.evaluate(sampled=True, **kw)
+    out = subprocess.run([cli, "eval", "--policy", str(path), "--episodes", "4", "--seed", "23", "--start-noise", "0",
+                          "--scenes", "random", "--scene-seed", "606", "--sampled", "--json", "--trajectories"],
+                         check=True, capture_output=True, text=True).stdout
+    want = json.loads(out)
+    assert [r["actions"] for r in sampled["runs"]] == [r["actions"] for r in want["runs"]]
+    assert sampled["success_rate"] == want["success_rate"]
+    for r in sampled["runs"]:
+        assert len(r["actions"]) == r["summary"]["steps"]
+    greedy = pol.evaluate(**kw)
+    assert [r["actions"] for r in greedy["runs"]] != [r["actions"] for r in sampled["runs"]]
+    with pytest.raises(PushworkError, match="sampled"):
+        pol.evaluate(episodes=1, sampled="yes")
+
+
+def test_detour_gain_evaluates_where_a_detour_pays_as_the_cli_does(cli, root):
+    import subprocess
+
+    path = root / "web" / "policies" / "friction-aware.json"
+    pol = pushwork.Policy(str(path))
+    rep = pol.evaluate(episodes=3, seed=5, start_noise=0.0, scenes="random", scene_seed=808, detour_gain=1.3)
+    out = subprocess.run([cli, "eval", "--policy", str(path), "--episodes", "3", "--seed", "5", "--start-noise", "0",
+                          "--scenes", "random", "--scene-seed", "808", "--detour-gain", "1.3", "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    want = json.loads(out)
+    for k in ("success_rate", "mean_energy_all", "mean_least_energy"):
+        assert rep[k] == want[k], k
+    for r in rep["runs"]:
+        assert r["slippery_reaches_goal"] and r["straight_energy"] >= 1.3 * r["summary"]["least_energy"]
+    with pytest.raises(PushworkError, match="detour_gain"):
+        pol.evaluate(episodes=1, detour_gain=1.3)

@@ -1,4 +1,4 @@
-//! Evaluation of a policy: greedy episodes and the paper's metrics (success rate, energy of
+//! Evaluation of a policy: greedy (or sampled) episodes and the paper's metrics (success rate, energy of
 //! successful episodes, alpha(tau) on the friction task, which box is pushed per configuration on
 //! the mass task), in the task's own scenes, one named scene of the paper, or scenes drawn from the
 //! task's distribution, with or without an energy budget. [`evaluate`] runs the episodes
@@ -8,11 +8,13 @@ mod scripted;
 
 pub use self::scripted::scripted_push_steps;
 
+use rand_xoshiro::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use crate::env::{Env, EpisodeSummary};
 use crate::error::Error;
 use crate::io::PolicyFile;
+use crate::math::SeededRng;
 use crate::rl::{Policy, PolicyScratch};
 use crate::task::named_scene;
 use crate::task::BudgetRule;
@@ -41,8 +43,8 @@ pub enum EvalScenes {
     #[default]
     Task,
     /// Scenes drawn from the task's distribution (its own if it draws scenes, without its named
-    /// members, else the default of its kind, [`SceneDistribution::for_task`]): episode i draws
-    /// with `seed + i`.
+    /// members and its share of detour draws, else the default of its kind,
+    /// [`SceneDistribution::for_task`]): episode i draws with `seed + i`.
     Random {
         /// The seed of the first episode's scene.
         seed: u64,
@@ -125,6 +127,14 @@ pub struct EvalOptions {
     /// In a mass task, also time a scripted push of each box ([`scripted::scripted_push_steps`]),
     /// to tell which box is the quicker (default: false).
     pub scripted: bool,
+    /// Draw each action from the policy's distribution, as training does, instead of taking the
+    /// most probable one (default: false, greedy). The draws are seeded by the episode's seed, in
+    /// a stream of their own, so a sampled evaluation is as repeatable as a greedy one.
+    pub sampled: bool,
+    /// With drawn scenes of the friction task: draw only scenes where a detour along the
+    /// slippery band pays, a straight push costing at least this many times the scene's least
+    /// energy (`SceneDistribution::detour_gain`; default: none, every drawn scene).
+    pub detour_gain: Option<f64>,
 }
 
 impl Default for EvalOptions {
@@ -140,6 +150,8 @@ impl Default for EvalOptions {
             configuration: None,
             scenes: EvalScenes::Task,
             scripted: false,
+            sampled: false,
+            detour_gain: None,
         }
     }
 }
@@ -172,6 +184,9 @@ pub struct EvalEpisode {
     /// none where the script fails).
     #[serde(default)]
     pub scripted_steps: Vec<Option<u32>>,
+    /// The action of every step, by index (when trajectories are asked for).
+    #[serde(default)]
+    pub actions: Vec<u8>,
 }
 
 impl EvalEpisode {
@@ -349,10 +364,16 @@ fn episode_scene(task: &TaskConfig, opts: &EvalOptions, i: usize) -> Result<Task
                     "drawn scenes take no edits or configuration: the distribution draws them",
                 ));
             }
-            let scenes = match &task.layout {
+            let mut scenes = match &task.layout {
                 Layout::Drawn { scenes } => scenes.without_named(),
                 _ => SceneDistribution::for_task(task),
             };
+            if let Some(gain) = opts.detour_gain {
+                scenes.detour_share = 1.0;
+                scenes.detour_gain = gain;
+            } else {
+                scenes.detour_share = 0.0;
+            }
             scenes.draw_seeded(task, seed.wrapping_add(i as u64))?
         }
     };
@@ -372,7 +393,10 @@ fn with_frame(mut scene: TaskConfig, task: &TaskConfig) -> TaskConfig {
     scene
 }
 
-/// Runs the greedy episodes of `policy` on `task` that `opts` asks for. On a turned layout
+/// Mixed into an episode's seed to seed its sampled actions apart from its env's draws.
+const SAMPLED_STREAM: u64 = 0x5a3d_1e0b_77c4_92f1;
+
+/// Runs the greedy (or sampled) episodes of `policy` on `task` that `opts` asks for. On a turned layout
 /// episode i runs configuration `i mod count`, so that every configuration is visited alike.
 pub fn run_episodes(
     policy: &Policy,
@@ -384,6 +408,15 @@ pub fn run_episodes(
         return Err(Error::invalid("episodes", format!("must be 1 to {MAX_EPISODES}")));
     }
     opts.budget_rule.validate()?;
+    if let Some(gain) = opts.detour_gain {
+        if !matches!(opts.scenes, EvalScenes::Random { .. }) || !matches!(task.goal, Goal::Region { .. }) {
+            return Err(Error::invalid(
+                "detour_gain",
+                "needs drawn scenes of the friction task (scenes random)",
+            ));
+        }
+        crate::math::check_range("detour_gain", gain, 1.0, 10.0)?;
+    }
     let mut scratch = PolicyScratch::default();
     let mut runs = Vec::with_capacity(opts.episodes);
     let mut env: Option<Env> = None;
@@ -406,8 +439,17 @@ pub fn run_episodes(
         };
         let start = env.config().clone();
         let fp0 = env.world().expect("reset").footprint(0);
+        let mut draws = SeededRng::seed_from_u64(seed ^ SAMPLED_STREAM);
+        let mut actions = vec![];
         loop {
-            let a = policy.act_greedy(env.obs(), &mut scratch);
+            let a = if opts.sampled {
+                policy.act_sampled(env.obs(), &mut scratch, &mut draws)
+            } else {
+                policy.act_greedy(env.obs(), &mut scratch)
+            };
+            if opts.trajectories {
+                actions.push(a as u8);
+            }
             let s = env.step(a as i64)?;
             if s.terminated || s.truncated {
                 break;
@@ -435,6 +477,7 @@ pub fn run_episodes(
             straight_energy: straight_energy(&start, &fp0),
             slippery_reaches_goal: slippery_band_reaches_goal(&start, &fp0),
             scripted_steps,
+            actions,
         });
     }
     Ok(runs)

@@ -8,5 +8,5 @@ pub mod ppo;
 mod stats;
 
 pub use self::nn::{axpy, dot, tanh, Adam, Mlp, Tape};
-pub use self::policy::{softmax, Policy, PolicyScratch};
+pub use self::policy::{sample_index, softmax, Policy, PolicyScratch};
 pub use self::stats::RunningMeanStd;

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::math::SeededRng;
+use crate::math::{uniform, SeededRng};
 use crate::rl::nn::Mlp;
 
 /// A trained policy: actor and critic networks and the observation normalisation they expect.
@@ -98,6 +98,30 @@ impl Policy {
         self.actor.forward_one(&scratch.x, &mut scratch.logits, &mut scratch.bufs);
         argmax(&scratch.logits)
     }
+
+    /// An action drawn from the policy's distribution with one uniform draw of `rng`, as the
+    /// rollouts of training draw theirs ([`sample_index`]); the probabilities are left in
+    /// `scratch.probs`.
+    pub fn act_sampled(&self, obs: &[f32], scratch: &mut PolicyScratch, rng: &mut SeededRng) -> usize {
+        scratch.ensure(self);
+        self.normalise(obs, &mut scratch.x);
+        self.actor.forward_one(&scratch.x, &mut scratch.logits, &mut scratch.bufs);
+        softmax(&scratch.logits, &mut scratch.probs);
+        sample_index(&scratch.probs, uniform(rng) as f32)
+    }
+}
+
+/// The action a uniform draw `u` in [0, 1) picks from `probs`: the first whose cumulative
+/// probability exceeds `u` (the last one where rounding leaves their sum at or below `u`).
+pub fn sample_index(probs: &[f32], u: f32) -> usize {
+    let mut acc = 0.0;
+    for (k, p) in probs.iter().enumerate() {
+        acc += p;
+        if u < acc {
+            return k;
+        }
+    }
+    probs.len().saturating_sub(1)
 }
 
 /// Buffers for single-observation inference (no allocation after the first call).
@@ -139,4 +163,22 @@ pub fn softmax(logits: &[f32], out: &mut [f32]) {
         s += *o;
     }
     out.iter_mut().for_each(|o| *o /= s);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_uniform_draw_picks_the_action_whose_share_of_the_unit_interval_holds_it() {
+        let p = [0.25f32, 0.0, 0.5, 0.25];
+        assert_eq!(sample_index(&p, 0.0), 0);
+        assert_eq!(sample_index(&p, 0.2499), 0);
+        // An action of probability 0 owns no part of the interval.
+        assert_eq!(sample_index(&p, 0.25), 2);
+        assert_eq!(sample_index(&p, 0.7499), 2);
+        assert_eq!(sample_index(&p, 0.75), 3);
+        // Rounding that leaves the sum at or below the draw falls to the last action.
+        assert_eq!(sample_index(&[0.3, 0.3, 0.3999], 0.99995), 2);
+    }
 }

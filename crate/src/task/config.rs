@@ -163,6 +163,29 @@ pub struct SceneDistribution {
     /// The floor and masses of a named draw (default: drawn).
     #[serde(default, skip_serializing_if = "NamedPhysics::is_drawn")]
     pub named_physics: NamedPhysics,
+    /// The share of field-by-field draws redrawn until a detour along the slippery band pays:
+    /// the slippery band reaches the goal region and pushing box 0 straight there costs at least
+    /// `detour_gain` times the scene's least energy (default: 0; goal regions only). Such scenes
+    /// are in the distribution anyway, but rare (4 in 200 at 1.2x), so that a policy trained on
+    /// the plain draws hardly meets the scenes where reading the floor pays.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub detour_share: f64,
+    /// How much a straight push must cost, over the scene's least energy, for a detour draw
+    /// (default: [`DETOUR_GAIN`]).
+    #[serde(default = "default_detour_gain", skip_serializing_if = "is_default_detour_gain")]
+    pub detour_gain: f64,
+}
+
+/// The default [`SceneDistribution::detour_gain`]: a straight push at least 1.4 times the least
+/// energy, the scenes where a detour saves at least the paper's 25% or so.
+pub const DETOUR_GAIN: f64 = 1.4;
+
+fn default_detour_gain() -> f64 {
+    DETOUR_GAIN
+}
+
+fn is_default_detour_gain(x: &f64) -> bool {
+    *x == DETOUR_GAIN
 }
 
 /// The physics of a named scene drawn as a member of a distribution.

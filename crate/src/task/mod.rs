@@ -14,8 +14,8 @@ mod to_go;
 pub use self::budget::{BudgetRule, MAX_FACTOR};
 pub use self::config::{
     BoxSpec, Goal, GoalDraw, Layout, NamedPhysics, ObservationFrame, RewardRule, SceneDistribution,
-    TaskConfig, MASS_LIMITS, MAX_CONFIG_BYTES, MAX_OBSTACLES, MU_LIMITS, OLDEST_SAME_PHYSICS, ROOM,
-    START_NOISE, TASK_VERSION,
+    TaskConfig, DETOUR_GAIN, MASS_LIMITS, MAX_CONFIG_BYTES, MAX_OBSTACLES, MU_LIMITS, OLDEST_SAME_PHYSICS,
+    ROOM, START_NOISE, TASK_VERSION,
 };
 pub use self::cost::{
     footprint_travel, pushing_energy, CostVariant, EnergyKind, FixedBounds, Normaliser, RunningBounds,

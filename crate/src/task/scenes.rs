@@ -25,8 +25,8 @@ use crate::error::Error;
 use crate::math::{check_range, uniform, DVec2, Range, SeededRng};
 use crate::sim::{overlaps, Footprint, Pose, Rect, Shape2};
 use crate::sim::{Floor, GRAVITY};
-use crate::task::config::{Goal, GoalDraw, Layout, NamedPhysics, SceneDistribution, TaskConfig};
-use crate::task::to_go::least_mu_length;
+use crate::task::config::{Goal, GoalDraw, Layout, NamedPhysics, SceneDistribution, TaskConfig, DETOUR_GAIN};
+use crate::task::to_go::{energy_to_go, least_mu_length, slippery_band_reaches_goal, straight_energy};
 
 /// A box is pushable if sliding it on the roughest mu under it takes at most this share of the
 /// robot's wheel force (so that it also accelerates: Fetch's 288.7 N at 70% is 202 N, a 20 kg box
@@ -53,6 +53,8 @@ impl SceneDistribution {
             named_share: 0.0,
             named_noise: 0.0,
             named_physics: NamedPhysics::Drawn,
+            detour_share: 0.0,
+            detour_gain: DETOUR_GAIN,
         }
     }
 
@@ -77,6 +79,8 @@ impl SceneDistribution {
             named_share: 0.0,
             named_noise: 0.0,
             named_physics: NamedPhysics::Drawn,
+            detour_share: 0.0,
+            detour_gain: DETOUR_GAIN,
         }
     }
 
@@ -101,6 +105,11 @@ impl SceneDistribution {
         check_range("scenes.behind_share", self.behind_share, 0.0, 1.0)?;
         check_range("scenes.named_share", self.named_share, 0.0, 1.0)?;
         check_range("scenes.named_noise", self.named_noise, 0.0, 1.0)?;
+        check_range("scenes.detour_share", self.detour_share, 0.0, 1.0)?;
+        check_range("scenes.detour_gain", self.detour_gain, 1.0, 10.0)?;
+        if self.detour_share > 0.0 && !matches!(self.goal, GoalDraw::Region { .. }) {
+            return Err(Error::invalid("scenes.detour_share", "needs a goal region (the friction task)"));
+        }
         if self.named_share > 0.0 && self.named.is_empty() {
             return Err(Error::invalid("scenes.named", "is empty, but named_share asks for named scenes"));
         }
@@ -184,6 +193,10 @@ impl SceneDistribution {
         }
         let mut cfg = task.clone();
         cfg.layout = Layout::Fixed;
+        // As for named members: no draw more unless asked for.
+        if self.detour_share > 0.0 && uniform(rng) < self.detour_share {
+            return self.draw_detour(cfg, rng);
+        }
         cfg.floor = self.draw_floor(&task.room, rng);
         for _ in 0..MAX_DRAWS {
             self.draw_bodies(&mut cfg, rng);
@@ -192,6 +205,36 @@ impl SceneDistribution {
             }
         }
         Err(Error::invalid("scenes", format!("no scene fits in {MAX_DRAWS} draws: widen the distribution")))
+    }
+
+    /// A scene where a detour along the slippery band pays ([`SceneDistribution::detour_share`]):
+    /// floors and bodies drawn as any scene's, kept once the slippery band reaches the goal and a
+    /// straight push costs at least `detour_gain` times the least energy. A floor is given a few
+    /// body draws before the next floor (most floors of one band line can make such a scene).
+    fn draw_detour(&self, mut cfg: TaskConfig, rng: &mut SeededRng) -> Result<TaskConfig, Error> {
+        const BODIES_PER_FLOOR: usize = 20;
+        for _ in 0..MAX_DRAWS {
+            cfg.floor = self.draw_floor(&cfg.room, rng);
+            if !cfg.floor.is_banded() {
+                continue;
+            }
+            for _ in 0..BODIES_PER_FLOOR {
+                self.draw_bodies(&mut cfg, rng);
+                if self.check(&cfg).is_err() {
+                    continue;
+                }
+                let fp = cfg.boxes[0].footprint();
+                if slippery_band_reaches_goal(&cfg, &fp)
+                    && straight_energy(&cfg, &fp) >= self.detour_gain * energy_to_go(&cfg, &[fp])
+                {
+                    return Ok(cfg);
+                }
+            }
+        }
+        Err(Error::invalid(
+            "scenes.detour_gain",
+            format!("no scene where a detour pays {}x in {MAX_DRAWS} floors: lower it", self.detour_gain),
+        ))
     }
 
     /// The named scene `name` as a draw of `task`: its room, bodies, starts and goal, observed,
@@ -692,6 +735,64 @@ mod tests {
         let at = |c: &TaskConfig| c.boxes.iter().map(|b| b.start).collect::<Vec<_>>();
         assert_eq!((at(&s), s.robot_start, s.goal), (at(&three), three.robot_start, three.goal));
         mass.check(&s).unwrap();
+    }
+
+    #[test]
+    fn detour_draws_are_members_where_a_detour_pays_in_their_share_and_leave_the_rest_alone() {
+        let task = TaskConfig::friction();
+        let plain = SceneDistribution::friction();
+        let pays = |s: &TaskConfig, gain: f64| {
+            let fp = s.boxes[0].footprint();
+            slippery_band_reaches_goal(s, &fp) && straight_energy(s, &fp) >= gain * energy_to_go(s, &[fp])
+        };
+        // A gain without a share draws exactly the plain scenes, and a plain distribution's JSON
+        // (inside every physics-aware policy file) has no detour keys.
+        let unused = SceneDistribution { detour_gain: 2.0, ..plain.clone() };
+        for seed in 0..20 {
+            assert_eq!(unused.draw_seeded(&task, seed).unwrap(), plain.draw_seeded(&task, seed).unwrap());
+        }
+        assert!(!serde_json::to_string(&plain).unwrap().contains("detour"));
+        for gain in [1.2, 1.6] {
+            let d = SceneDistribution { detour_share: 1.0, detour_gain: gain, ..plain.clone() };
+            d.validate(&task).unwrap();
+            let mut rng = SeededRng::seed_from_u64(8);
+            let (mut vertical, mut below_rough) = (0, 0);
+            for _ in 0..40 {
+                let s = d.draw(&task, &mut rng).unwrap();
+                d.check(&s).unwrap();
+                assert!(pays(&s, gain), "a detour draw where no detour pays {gain}x: {:?}", s.floor);
+                vertical += s.floor.split_x.is_some() as usize;
+                below_rough += (s.floor.mu_below > s.floor.mu_above) as usize;
+            }
+            assert!(
+                (8..=32).contains(&vertical) && (8..=32).contains(&below_rough),
+                "{vertical} {below_rough}"
+            );
+        }
+        // In their share: the plain draws pay that much in about 1 scene in 50.
+        let half = SceneDistribution { detour_share: 0.5, ..plain.clone() };
+        let n = (0..200).filter(|&seed| pays(&half.draw_seeded(&task, seed).unwrap(), DETOUR_GAIN)).count();
+        let few =
+            (0..200).filter(|&seed| pays(&plain.draw_seeded(&task, seed).unwrap(), DETOUR_GAIN)).count();
+        assert!(
+            (75..=130).contains(&n) && few < 15,
+            "{n} of 200 detour draws at a share of 0.5, {few} plain"
+        );
+        for (bad, field) in [
+            (SceneDistribution { detour_share: 1.5, ..plain.clone() }, "scenes.detour_share"),
+            (SceneDistribution { detour_share: f64::NAN, ..plain.clone() }, "scenes.detour_share"),
+            (SceneDistribution { detour_gain: 0.5, ..plain.clone() }, "scenes.detour_gain"),
+        ] {
+            let e = bad.validate(&task).unwrap_err().to_string();
+            assert!(e.contains(field), "{field}: {e}");
+        }
+        let mass = SceneDistribution { detour_share: 0.2, ..SceneDistribution::mass() };
+        let e = mass.validate(&TaskConfig::mass()).unwrap_err().to_string();
+        assert!(e.contains("scenes.detour_share") && e.contains("goal region"), "{e}");
+        // A gain no scene can reach is refused in words, not a hang.
+        let never = SceneDistribution { detour_share: 1.0, detour_gain: 10.0, ..plain.clone() };
+        let e = never.draw_seeded(&task, 1).unwrap_err().to_string();
+        assert!(e.contains("scenes.detour_gain"), "{e}");
     }
 
     #[test]

@@ -14,7 +14,7 @@ use crate::sim::DriveModel;
 use crate::task::BudgetRule;
 use crate::task::SceneDistribution;
 use crate::task::{CostVariant, EnergyKind};
-use crate::task::{Layout, NamedPhysics, ObservationFrame, TaskConfig, START_NOISE};
+use crate::task::{Layout, NamedPhysics, ObservationFrame, TaskConfig, DETOUR_GAIN, START_NOISE};
 
 /// The mass task's default entropy coefficient. Its reward is sparse (0 until success): a 0.01
 /// bonus kept the policy near uniform (entropy 1.19 of 1.39 after 300k steps, greedy success
@@ -128,6 +128,12 @@ pub struct Recipe {
     pub named_noise: f64,
     /// The floor and masses of those named draws (default: drawn).
     pub named_physics: NamedPhysics,
+    /// With drawn scenes of the friction task, the share redrawn until a detour along the
+    /// slippery band pays (`SceneDistribution::detour_share`; default: 0).
+    pub detour_share: f64,
+    /// How much that detour must pay: a straight push at least this many times the least energy
+    /// (default: [`DETOUR_GAIN`]).
+    pub detour_gain: f64,
     /// Episodes have no budget until this fraction of training, then the budget rule (default: 0).
     pub budget_after: f64,
     /// The weight of the energy shaping of episodes with a budget (default: 0).
@@ -166,6 +172,8 @@ impl Default for Recipe {
             named_share: 0.0,
             named_noise: 0.0,
             named_physics: NamedPhysics::Drawn,
+            detour_share: 0.0,
+            detour_gain: DETOUR_GAIN,
             budget_after: 0.0,
             energy_shaping: 0.0,
             scene: None,
@@ -250,6 +258,8 @@ impl Recipe {
         if self.drawn_scenes {
             let mut scenes = SceneDistribution::for_task(&task);
             scenes.behind_share = self.behind_share;
+            scenes.detour_share = self.detour_share;
+            scenes.detour_gain = self.detour_gain;
             if self.named_share > 0.0 {
                 scenes.named = paper_scene_names(&self.task);
                 scenes.named_share = self.named_share;
@@ -317,6 +327,11 @@ impl Recipe {
         if self.behind_share > 0.0 && !self.drawn_scenes {
             return Err(Error::invalid("behind_share", "needs drawn scenes"));
         }
+        check_range("detour_share", self.detour_share, 0.0, 1.0)?;
+        check_range("detour_gain", self.detour_gain, 1.0, 10.0)?;
+        if self.detour_share > 0.0 && !self.drawn_scenes {
+            return Err(Error::invalid("detour_share", "needs drawn scenes"));
+        }
         check_range("named_share", self.named_share, 0.0, 1.0)?;
         check_range("named_noise", self.named_noise, 0.0, 1.0)?;
         if !self.drawn_scenes {
@@ -378,6 +393,12 @@ impl Recipe {
         }
         if self.behind_share != 0.0 {
             c += &format!(" --behind-share {}", self.behind_share);
+        }
+        if self.detour_share != 0.0 {
+            c += &format!(" --detour-share {}", self.detour_share);
+        }
+        if self.detour_gain != DETOUR_GAIN {
+            c += &format!(" --detour-gain {}", self.detour_gain);
         }
         if self.named_share != 0.0 {
             c += &format!(" --named-share {}", self.named_share);

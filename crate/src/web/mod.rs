@@ -83,6 +83,12 @@ struct EvalJsOptions {
     budget_rule: Option<String>,
     /// Time a scripted push of each box too (mass tasks; default false).
     scripted: bool,
+    /// Draw each action from the policy's distribution instead of the most probable (default
+    /// false: greedy), seeded by the episode's seed.
+    sampled: bool,
+    /// With drawn scenes of the friction task: only scenes where a detour along the slippery
+    /// band pays this many times the least energy (default: every drawn scene).
+    detour_gain: Option<f64>,
 }
 
 impl Default for EvalJsOptions {
@@ -101,11 +107,13 @@ impl Default for EvalJsOptions {
             scene_seed: 0,
             budget_rule: None,
             scripted: false,
+            sampled: false,
+            detour_gain: None,
         }
     }
 }
 
-/// Runs greedy episodes of a policy on the task it was trained for (with the physics edits of
+/// Runs greedy (or sampled) episodes of a policy on the task it was trained for (with the physics edits of
 /// `options.env`): the evaluation report (success rate, energies, alpha per episode, heavy-box
 /// counts per configuration, the share within a budget).
 #[wasm_bindgen(js_name = evaluatePolicy, unchecked_return_type = "EvalReport")]
@@ -154,6 +162,19 @@ pub fn evaluate_policy(
         Some("random") => EvalScenes::Random { seed: o.scene_seed },
         Some(name) => EvalScenes::Named { name: name.to_string() },
     };
+    if let Some(g) = o.detour_gain {
+        if !(1.0..=10.0).contains(&g) {
+            return Err(bad("evaluation options", format!("detourGain: 1 to 10, not {g}")));
+        }
+        if scenes != (EvalScenes::Random { seed: o.scene_seed })
+            || !matches!(task.goal, crate::task::Goal::Region { .. })
+        {
+            return Err(bad(
+                "evaluation options",
+                "detourGain: needs scenes: \"random\" in the friction task",
+            ));
+        }
+    }
     if o.scripted && 3.0 * work > MAX_EVAL_SUBSTEPS {
         return Err(bad("evaluation options", "scripted pushes triple the work: ask for fewer episodes"));
     }
@@ -168,6 +189,8 @@ pub fn evaluate_policy(
         configuration: o.configuration,
         scenes,
         scripted: o.scripted,
+        sampled: o.sampled,
+        detour_gain: o.detour_gain,
     };
     let report = evaluate(&file.policy, &task, file.cost.unwrap_or(CostVariant::None), &opts).map_err(js)?;
     to_js(&report)

@@ -115,6 +115,9 @@ export interface SceneDistribution {
   behindShare?: number;
   /** Named scenes of the paper's drawn as members, in `namedShare` of draws, their starts jittered by `namedNoise`. */
   named?: string[]; namedShare?: number; namedNoise?: number; namedPhysics?: NamedPhysics;
+  /** The share of draws redrawn until a detour along the slippery band pays `detourGain` times
+   * the least energy (goal regions; default 0 and 1.4). */
+  detourShare?: number; detourGain?: number;
 }
 
 /** The energy budget of each episode: none, at most some joules, a factor of the scene's least
@@ -222,6 +225,10 @@ export interface Recipe {
   overBudgetReward?: number | null;
   approachShaping?: number;
   behindShare?: number;
+  /** With drawn scenes (friction), the share redrawn until a detour along the slippery band pays
+   * `detourGain` times the least energy (default 0 and 1.4). */
+  detourShare?: number;
+  detourGain?: number;
   /** With drawn scenes, the share that are the task's own scenes of the paper, their start noise, their physics. */
   namedShare?: number;
   namedNoise?: number;
@@ -277,6 +284,12 @@ export interface EvalOptions {
   budgetRule?: string;
   /** Time a scripted push of each box too (mass tasks), for `quickerRate` (default false). */
   scripted?: boolean;
+  /** Draw each action from the policy's distribution instead of the most probable one (default
+   * false: greedy), seeded by the episode's seed. */
+  sampled?: boolean;
+  /** With `scenes: "random"` in the friction task: only scenes where a detour along the slippery
+   * band pays, a straight push costing at least this many times the least energy (1 to 10). */
+  detourGain?: number;
 }
 
 export interface ConfigurationCounts { configuration: number; episodes: number; successes: number; heavy: number; }
@@ -290,6 +303,8 @@ export interface EvalEpisode {
   straightEnergy: number | null; slipperyReachesGoal: boolean;
   /** Steps of a scripted push of each box (null: it did not get out), with `scripted`. */
   scriptedSteps: (number | null)[];
+  /** The action of every step, by index (with `trajectories`). */
+  actions: number[];
 }
 
 /** What `evaluatePolicy` returns (means over no episode are null). */

@@ -90,16 +90,22 @@ class Policy:
 
     def evaluate(self, episodes: int = 30, seed: int = 0, start_noise: float = START_NOISE, edits: Optional[dict] = None,
                  trajectories: bool = False, budget: Any = None, scenes: Optional[str] = None,
-                 scene_seed: int = 0, scripted: bool = False) -> dict:
-        """`pushwork eval`: greedy episodes on the policy's task; the report as a dict. `budget` is
+                 scene_seed: int = 0, scripted: bool = False, sampled: bool = False,
+                 detour_gain: Optional[float] = None) -> dict:
+        """`pushwork eval`: greedy episodes on the policy's task (`sampled`: actions drawn from the
+        policy's distribution instead, seeded by each episode's seed); the report as a dict. `budget` is
         every episode's energy budget, seen by a physics-aware policy (`--budget-rule`: None or
         "none", "90J", "1.3x" of the scene's least energy). `scenes` (`--scenes`): None or "task"
         for the policy's own, "random" for scenes drawn from the task's distribution (episode i
         with `scene_seed + i`), or a paper's scene by name ("friction", "mass-0" to "mass-7",
         "mass-near-0" to "mass-near-3"). `scripted`: time a scripted push of each box too (mass
-        tasks), for the report's `quicker_rate`."""
+        tasks), for the report's `quicker_rate`. With `trajectories` each run also lists its
+        `actions` by index. `detour_gain` (`--detour-gain`, with `scenes="random"` in the friction
+        task): only scenes where a detour along the slippery band pays, a straight push costing at
+        least that many times the least energy."""
         opts = {"episodes": episodes, "seed": seed, "start_noise": start_noise, "trajectories": trajectories,
-                "budget_rule": budget_rule(budget), "scripted": scripted}
+                "budget_rule": budget_rule(budget), "scripted": scripted, "sampled": sampled,
+                "detour_gain": detour_gain}
         if scenes is None or scenes == "task":
             opts["scenes"] = {"kind": "task"}
         elif scenes == "random":

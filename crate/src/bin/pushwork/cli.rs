@@ -144,6 +144,14 @@ struct TrainArgs {
     /// With --scenes random: the share of scenes whose robot starts behind a box (default 0).
     #[arg(long, default_value_t = 0.0)]
     behind_share: f64,
+    /// With --scenes random (friction): the share of scenes redrawn until a detour along the
+    /// slippery band pays, a straight push costing at least --detour-gain times the least energy
+    /// (default 0).
+    #[arg(long, default_value_t = 0.0)]
+    detour_share: f64,
+    /// How much that detour must pay (default 1.4).
+    #[arg(long, default_value_t = pushwork::task::DETOUR_GAIN)]
+    detour_gain: f64,
     /// With --scenes random: the share of scenes that are the task's own (the paper's) (default 0).
     #[arg(long, default_value_t = 0.0)]
     named_share: f64,
@@ -227,6 +235,8 @@ impl TrainArgs {
             over_budget_reward: self.over_budget_reward,
             approach_shaping: self.approach_shaping,
             behind_share: self.behind_share,
+            detour_share: self.detour_share,
+            detour_gain: self.detour_gain,
             named_share: self.named_share,
             named_noise: self.named_noise,
             named_physics: NamedPhysics::parse(&self.named_physics)?,
@@ -294,7 +304,7 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Evaluates a policy with greedy episodes.
+    /// Evaluates a policy with greedy (or sampled) episodes.
     Eval {
         /// Policy file.
         #[arg(long)]
@@ -348,6 +358,14 @@ enum Command {
         /// pushes the quicker box.
         #[arg(long)]
         scripted: bool,
+        /// Draw each action from the policy's distribution, as training does, instead of taking
+        /// the most probable one (seeded by the episode's seed).
+        #[arg(long)]
+        sampled: bool,
+        /// With --scenes random (friction): only scenes where a detour along the slippery band
+        /// pays, a straight push costing at least this many times the least energy (e.g. 1.4).
+        #[arg(long)]
+        detour_gain: Option<f64>,
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
@@ -440,6 +458,8 @@ pub fn main() -> i32 {
             scene_seed,
             budget_rule,
             scripted,
+            sampled,
+            detour_gain,
             json,
         } => (|| {
             let kind = EnergyKind::parse(&budget_cost)?;
@@ -460,6 +480,8 @@ pub fn main() -> i32 {
                 configuration,
                 scenes,
                 scripted,
+                sampled,
+                detour_gain,
             };
             eval_command(&policy, &opts, json)
         })(),

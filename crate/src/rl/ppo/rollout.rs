@@ -7,7 +7,7 @@ use crate::env::{Environment, EpisodeSummary, Transition};
 use crate::error::Error;
 use crate::math::{uniform, SeededRng};
 use crate::rl::nn::Mlp;
-use crate::rl::policy::{Policy, PolicyScratch};
+use crate::rl::policy::{sample_index, Policy, PolicyScratch};
 use crate::rl::ppo::gae::Trajectory;
 use crate::rl::ppo::lagrangian::BudgetConfig;
 
@@ -118,16 +118,7 @@ impl<E: Environment> Rollout<E> {
             self.obs[step * o..(step + 1) * o].copy_from_slice(&self.xbuf);
             let (value, _) = policy.evaluate(raw, &mut self.scratch);
             let probs = &self.scratch.probs;
-            let u = uniform(&mut self.rng) as f32;
-            let mut action = a - 1;
-            let mut acc = 0.0;
-            for (k, p) in probs.iter().enumerate() {
-                acc += p;
-                if u < acc {
-                    action = k;
-                    break;
-                }
-            }
+            let action = sample_index(probs, uniform(&mut self.rng) as f32);
             self.probs[step * a..(step + 1) * a].copy_from_slice(probs);
             self.logp[step] = libm::logf(probs[action].max(1e-30));
             self.actions[step] = action as u32;
