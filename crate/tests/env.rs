@@ -413,3 +413,40 @@ fn energy_to_go_is_solved_from_where_the_boxes_are_budget_or_not() {
         );
     }
 }
+
+/// A budget given in the middle of an episode that had none (as training does once budgets
+/// start, or the lab's knob) is observed against the energy still needed from where the boxes
+/// are now, not against a value left stale while the episode had no budget; and so is every step
+/// after it until a box moves again.
+#[test]
+fn a_budget_given_mid_episode_observes_the_energy_to_go_from_where_the_boxes_are() {
+    use pushwork::env::{observation_names, BUDGET_RATIO_CAP};
+    use pushwork::task::{BudgetRule, ObservationFrame};
+    let mut cfg = TaskConfig::friction();
+    cfg.observation = ObservationFrame::Scene;
+    cfg.start_noise = 0.0;
+    let slack = observation_names(&cfg).iter().position(|n| n == "budget.slack").unwrap();
+    let mut env = Env::new(cfg, CostVariant::None).unwrap();
+    env.reset(3).unwrap();
+    let start = env.energy_to_go();
+    // The paper's robot faces its box: forward pushes it until the energy to go has changed.
+    let mut steps = 0;
+    while (env.energy_to_go() - start).abs() < 0.05 * start {
+        let s = env.step(0).unwrap();
+        assert!(!(s.terminated || s.truncated) && steps < 200, "the box did not move");
+        steps += 1;
+    }
+    env.set_budget(BudgetRule::Factor { factor: 2.0 }).unwrap();
+    let ratio = |env: &Env| {
+        let left = env.budget().unwrap() - env.recorder().summary.pushing_energy;
+        (left / env.energy_to_go()).clamp(0.0, BUDGET_RATIO_CAP)
+    };
+    let got = env.obs()[slack] as f64;
+    assert!((got - ratio(&env)).abs() < 1e-5, "slack {got} against {} after {steps} steps", ratio(&env));
+    // Turning in place moves no box: the energy to go must not go stale again.
+    for _ in 0..3 {
+        env.step(1).unwrap();
+        let got = env.obs()[slack] as f64;
+        assert!((got - ratio(&env)).abs() < 1e-5, "slack {got} against {}", ratio(&env));
+    }
+}

@@ -214,6 +214,11 @@ impl Env {
         if self.world.is_some() {
             self.budget = rule.joules(self.least, &mut self.rng);
             self.recorder.summary.budget = self.budget;
+            // An episode without a budget lets the energy to go go stale; one with a budget reads
+            // it in its observation and shaping from this step on.
+            if self.budget.is_some() && self.to_go_stale {
+                self.update_to_go();
+            }
             self.write_obs();
         }
         Ok(())
