@@ -334,3 +334,28 @@ fn the_sweeps_physics_aware_recipes_are_the_shipped_ones() {
     let e = Recipe::aware("friction-none").unwrap_err().to_string();
     assert!(e.contains("friction-none"), "{e}");
 }
+
+/// A short training of each physics-aware recipe (their shipped commands, 65,536 steps) gives the
+/// bytes of the engine that trained the shipped files: its digest (FNV-1a of every parameter
+/// and normalisation value) is pinned, as the rollouts' are. A change to what a recipe with
+/// `--budget-after` trains shows here, where the rollout digests, which never give a budget
+/// mid-episode, did not (1100139 let such a budget read a stale energy to go, and the shipped
+/// mass-aware's command stopped giving its file). With this engine `pushwork train <mass-aware's
+/// recorded command>` gives web/policies/mass-aware.json byte for byte (docs/training.md).
+#[test]
+fn a_short_training_of_the_aware_recipes_gives_the_bytes_of_the_engine_that_trained_them() {
+    use pushwork::math::Fnv1a;
+    use pushwork::train::Recipe;
+    let mut got = vec![];
+    for name in ["mass-aware", "friction-aware"] {
+        let recipe = Recipe { steps: 65_536, threads: 2, ..Recipe::aware(name).unwrap() };
+        let trained = recipe.run(recipe.trainer().unwrap(), recipe.command("p.json"), |_| {}).unwrap();
+        let p = &trained.file.policy;
+        let mut d = Fnv1a::default();
+        for xs in [&p.actor.params, &p.critic.params, &p.obs_mean, &p.obs_std] {
+            d.add_f32s(xs);
+        }
+        got.push(format!("{name} {:016x}", d.0));
+    }
+    assert_eq!(got, ["mass-aware 6b88ca3d3a08a4d1", "friction-aware 99653997f2a1be30"]);
+}
