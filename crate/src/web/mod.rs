@@ -166,7 +166,7 @@ pub fn evaluate_policy(
         if !(1.0..=10.0).contains(&g) {
             return Err(bad("evaluation options", format!("detourGain: 1 to 10, not {g}")));
         }
-        if scenes != (EvalScenes::Random { seed: o.scene_seed })
+        if !matches!(scenes, EvalScenes::Random { .. })
             || !matches!(task.goal, crate::task::Goal::Region { .. })
         {
             return Err(bad(
