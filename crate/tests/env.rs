@@ -415,7 +415,7 @@ fn energy_to_go_is_solved_from_where_the_boxes_are_budget_or_not() {
 }
 
 /// A budget given in the middle of an episode that had none (as training does once budgets
-/// start, or the lab's knob) is observed against the energy still needed from where the boxes
+/// start, or `env.setBudget` in JS) is observed against the energy still needed from where the boxes
 /// are now, not against a value left stale while the episode had no budget; and so is every step
 /// after it until a box moves again.
 #[test]
