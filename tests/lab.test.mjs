@@ -327,3 +327,33 @@ test('fixedScene is the start the env plays: rebuilt from it, the env starts whe
     again.free();
   }
 });
+
+test('Trainer.fineTune keeps the policy\'s settings but takes a fresh training\'s learning rate, unless the recipe gives one', () => {
+  const start = new wasm.Policy(policy('friction-aware'));
+  const own = JSON.parse(policy('friction-aware')).training.config;
+  const trained = (recipe) => {
+    const trainer = wasm.Trainer.fineTune(start, { task: 'friction', cost: 'none', seed: 3, steps: 8192, ...recipe });
+    try {
+      trainer.run(1);
+      const p = trainer.policy();
+      try {
+        return JSON.parse(p.toJSON());
+      } finally {
+        p.free();
+      }
+    } finally {
+      trainer.free();
+    }
+  };
+  const fresh = trained({});
+  const c = fresh.training.config;
+  assert.equal(own.learning_rate, 1e-4);
+  assert.ok(Math.abs(c.learning_rate - 3e-4) < 1e-9, `learning rate ${c.learning_rate}`);
+  assert.deepEqual([c.hidden, c.num_envs, c.minibatch_size, c.update_epochs], [own.hidden, own.num_envs, own.minibatch_size, own.update_epochs]);
+  assert.deepEqual(fresh.observation, JSON.parse(policy('friction-aware')).observation);
+  // The lab's fine-tune: every episode at 1.25x, its own learning rate.
+  const lab = trained({ budgetRule: { kind: 'factor', factor: 1.25 }, ppo: { learningRate: 6e-4 } });
+  assert.ok(Math.abs(lab.training.config.learning_rate - 6e-4) < 1e-9);
+  assert.deepEqual(lab.task_config.budget, { kind: 'factor', factor: 1.25 });
+  start.free();
+});

@@ -2,8 +2,8 @@
 // ("Train in this tab"), then evaluates both panes in the lab with greedy episodes. Prints the
 // training time and what it reached.
 //   node train-bench.mjs fine-tune [steps] [hash]   the default: fine-tune the left pane's
-//       physics-aware policy to the scene of `hash` (default: the friction scene with its bands
-//       swapped), at the pane's budget; default 200000 steps
+//       physics-aware policy to the scene of `hash` (default: the lab's friction scene) at the
+//       panel's default budget; default: the panel's default steps
 //   node train-bench.mjs [budget J] [steps]           a fresh policy under an energy budget
 //       (PPO-Lagrangian), default 130 J, 600000 steps
 // WORKERS=N trains on N workers (default: the lab's default, every core but one); EPISODES=N
@@ -16,8 +16,8 @@ import { chromium } from 'playwright-core';
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const fineTune = (process.argv[2] ?? 'fine-tune') === 'fine-tune';
 const budget = fineTune ? null : Number(process.argv[2]);
-const steps = String(process.argv[3] ?? (fineTune ? 200000 : 600000));
-const hash = process.argv[4] ?? 'task=friction&muBelow=0.8&muAbove=0.2';
+const stepsArg = process.argv[3];
+const hash = process.argv[4] ?? 'task=friction';
 const PORT = 8900 + Math.floor(Math.random() * 90);
 const server = spawn('python3', ['-m', 'http.server', String(PORT), '--bind', '127.0.0.1', '--directory', ROOT], { stdio: 'ignore' });
 for (let i = 0; i < 100; i++) {
@@ -35,6 +35,7 @@ try {
     await page.$eval('#train-budget', (el, v) => { el.value = String(v); el.dispatchEvent(new Event('input')); }, budget);
   }
   const before = fineTune ? await evaluate(page) : null;
+  const steps = stepsArg ?? (fineTune ? await page.$eval('#train-steps', (e) => e.value) : '600000');
   if (!(await page.$(`#train-steps option[value="${steps}"]`))) {
     await page.$eval('#train-steps', (el, v) => el.add(new Option(`${v} steps`, v)), steps);
   }

@@ -86,7 +86,8 @@ async function main() {
   });
   const policies = new Policies(stage, views, { exportButton: $('export'), importInput: $('import'), status: $('train-status') });
   const training = new TrainingPanel(stage, policies, {
-    cost: $('train-cost'), budget: $('train-budget'), budgetValue: $('train-budget-value'), steps: $('train-steps'), workers: $('train-workers'),
+    cost: $('train-cost'), budget: $('train-budget'), budgetValue: $('train-budget-value'), budgetLabel: $('train-budget-label'),
+    factor: $('train-factor'), factorLabel: $('train-factor-label'), steps: $('train-steps'), workers: $('train-workers'),
     start: $('train-start'), stop: $('train-stop'), progress: $('train-progress'), status: $('train-status'),
     chart: $('chart-train'), energyChart: $('chart-train-energy'),
   });

@@ -129,7 +129,10 @@ export function configurationCount(cfg) {
 
 /** The budgets a physics-aware policy's knob offers: none, or a factor of the scene's least
  * pushing energy (the range it was trained on, 1.1x to 3x). */
-export const BUDGET_FACTORS = [1.1, 1.2, 1.3, 1.5, 1.75, 2, 2.5, 3];
+export const BUDGET_FACTORS = [1.1, 1.2, 1.25, 1.3, 1.5, 1.75, 2, 2.5, 3];
+
+/** The knob's positions: 0 is no budget, then the factors, tightest last. */
+export const BUDGET_KNOB = ['none', ...BUDGET_FACTORS.slice().reverse().map((f) => `${f}x`)];
 
 /** A budget rule of the knob ('none' or e.g. '1.3x') as a short phrase. */
 export function budgetPhrase(rule) {

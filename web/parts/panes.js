@@ -7,10 +7,7 @@
 // factor of the scene's least energy, shown in joules); the policy a pane plays per task is
 // `choice[task]`.
 import { accent, escape, fmt, WHERE } from './dom.js';
-import { BUDGET_FACTORS, KEYBOARD, budgetPhrase } from '../lab.js';
-
-/** The knob's positions: 0 is no budget, then the factors, tightest last. */
-const KNOB = ['none', ...BUDGET_FACTORS.slice().reverse().map((f) => `${f}x`)];
+import { BUDGET_KNOB as KNOB, KEYBOARD, budgetPhrase } from '../lab.js';
 
 const SYMBOLS = { forward: '\u2191', 'turn left': '\u21b6', 'turn right': '\u21b7', stop: '\u25a0' };
 const ORIGINS = { shipped: 'Shipped', trained: 'Trained in this tab', imported: 'Imported' };

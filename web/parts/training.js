@@ -1,14 +1,22 @@
-// "Train in this tab": fine-tuning the left pane's physics-aware policy to the scene on screen
-// (the default: it keeps its energy knob), or a fresh policy with a reward (no cost, the paper's
-// variants, or an energy budget with its slider) and a length; PPO runs in its own worker one
-// update at a time, the learning curve draws as it goes, Stop keeps a partly trained policy under
-// its own name, and a finished policy plays in the left pane (if the scene is still its task's).
+// "Train in this tab": fine-tuning the left pane's physics-aware policy to the scene on screen at
+// an energy budget (the default), or a fresh policy with a reward (no cost, the paper's variants,
+// or an energy budget with its slider) and a length; PPO runs in its own worker one update at a
+// time, the learning curve draws as it goes, Stop keeps a partly trained policy under its own
+// name, and a finished policy plays in the left pane (if the scene is still its task's).
 import { lineChart } from '../charts.js';
-import { editOptions } from '../lab.js';
+import { BUDGET_KNOB, budgetPhrase, editOptions } from '../lab.js';
 
 const FINE_TUNE = 'fine-tune';
+/** The fine-tune's defaults: a budget that the no-cost robot overspends in the paper's friction
+ * scene (it spends 1.45 times the least energy there), and the steps and learning rate that bring
+ * the shipped physics-aware policy within it there in under 3 minutes on one worker (docs/lab.md
+ * has the measurements). */
+export const FINE_TUNE_BUDGET = '1.25x';
+export const FINE_TUNE_STEPS = '700000';
+const FINE_TUNE_LR = 6e-4;
+const FRESH_STEPS = '600000';
 const COSTS = [
-  [FINE_TUNE, 'fine-tune the left physics-aware policy to this scene (when it plays one)'],
+  [FINE_TUNE, 'fine-tune the left physics-aware policy to this scene, at a budget (when it plays one)'],
   ['budget', 'no cost, under an energy budget (constrained PPO)'],
   ['none', 'no physical cost (time only)'],
   ['pushing-running', 'paper: pushing energy, running bounds'],
@@ -26,13 +34,15 @@ export class TrainingPanel {
   constructor(stage, policies, els) {
     this.stage = stage;
     this.policies = policies;
-    this.el = els; // { cost, budget, budgetValue, steps, workers, start, stop, progress, status, chart, energyChart }
+    this.el = els; // { cost, budget, budgetValue, budgetLabel, factor, factorLabel, steps, workers, start, stop, progress, status, chart, energyChart }
     this.worker = null;
     this.job = 0;
     this.curve = [];
     this.budget = null;
     const offered = new Set(stage.facts.costVariants);
     for (const [v, l] of COSTS) if (v === 'budget' || v === FINE_TUNE || offered.has(v)) els.cost.add(new Option(l, v));
+    for (const rule of BUDGET_KNOB) els.factor.add(new Option(rule === 'none' ? 'none' : `${rule.replace('x', '\u00d7')} least energy`, rule));
+    els.factor.value = FINE_TUNE_BUDGET;
     // Workers: one per core but the page's own, by default (1 on a 2-core machine).
     const cores = Math.max(1, Math.min(16, navigator.hardwareConcurrency || 1));
     for (let k = 1; k <= Math.max(cores, 4); k++) els.workers.add(new Option(String(k), String(k)));
@@ -42,9 +52,13 @@ export class TrainingPanel {
     els.budget.addEventListener('input', () => this.budgetLabel());
     els.start.addEventListener('click', guard(() => this.start()));
     els.stop.addEventListener('click', () => this.worker && this.worker.postMessage({ type: 'stop' }));
-    els.steps.addEventListener('change', () => this.worker || this.renderChart());
+    els.steps.addEventListener('change', () => {
+      this.stepsChosen = true;
+      if (!this.worker) this.renderChart();
+    });
     els.cost.addEventListener('change', () => {
       this.chosen = true;
+      this.defaultSteps();
     });
     // Fine-tuning is offered, and chosen unless the user chose otherwise, when the left pane
     // plays a physics-aware policy; otherwise the choice falls back to no cost.
@@ -61,13 +75,21 @@ export class TrainingPanel {
     option.disabled = !can;
     if (!can && this.el.cost.value === FINE_TUNE) this.el.cost.value = 'none';
     else if (can && !this.chosen) this.el.cost.value = FINE_TUNE;
+    this.defaultSteps();
     this.budgetLabel();
+  }
+
+  /** The length of training, unless the user chose one: the fine-tune's, or a fresh training's. */
+  defaultSteps() {
+    if (this.stepsChosen || this.worker) return;
+    this.el.steps.value = this.el.cost.value === FINE_TUNE ? FINE_TUNE_STEPS : FRESH_STEPS;
+    this.renderChart();
   }
 
   /** What to train: `{ recipe, from }`, `from` the policy file text a fine-tuning starts from. */
   plan() {
     const lab = this.stage.lab;
-    if (this.el.cost.value !== FINE_TUNE) return { recipe: this.recipe(), from: null };
+    if (this.el.cost.value !== FINE_TUNE) return { recipe: this.recipe(), from: null, rule: null };
     const pane = lab.panes[0];
     const entry = lab.entryOf(pane);
     if (!entry || !entry.aware) {
@@ -82,11 +104,17 @@ export class TrainingPanel {
     } finally {
       env.free();
     }
+    // Every episode at the chosen budget (none, or a factor of its start's least energy); the
+    // rest (observation, shaping, PPO settings) is the policy's own (Trainer.fineTune) but for
+    // the learning rate.
+    const rule = this.el.factor.value;
     const recipe = {
       task: entry.task, cost: 'none', seed: lab.scene.seed + 1, steps: Number(this.el.steps.value), scene,
       startNoise: this.stage.facts.startNoise, from: entry.label,
+      budgetRule: rule === 'none' ? { kind: 'none' } : { kind: 'factor', factor: Number(rule.replace('x', '')) },
+      ppo: { learningRate: FINE_TUNE_LR },
     };
-    return { recipe, from: entry.text };
+    return { recipe, from: entry.text, rule };
   }
 
   recipe() {
@@ -105,11 +133,17 @@ export class TrainingPanel {
     return recipe;
   }
 
+  /** Shows the budget the chosen training takes: joules for a fresh constrained training, a
+   * factor of the least energy for a fine-tune, none otherwise (the joules slider, disabled). */
   budgetLabel() {
     const cost = this.el.cost.value;
     const useBudget = cost === 'budget';
+    const fineTune = cost === FINE_TUNE;
     this.el.budget.disabled = !useBudget;
-    this.el.budgetValue.textContent = useBudget ? `${this.el.budget.value} J` : cost === FINE_TUNE ? 'its knob' : 'none';
+    this.el.budgetLabel.hidden = fineTune;
+    this.el.factorLabel.hidden = !fineTune;
+    this.el.factor.disabled = !fineTune;
+    this.el.budgetValue.textContent = useBudget ? `${this.el.budget.value} J` : 'none';
   }
 
   /** The learning curve in two charts, one unit each: the success rate, and the energy of the
@@ -136,11 +170,15 @@ export class TrainingPanel {
     const { stage, el } = this;
     stage.errors.clear('training');
     if (this.worker) return;
-    const { recipe, from } = this.plan();
+    const { recipe, from, rule } = this.plan();
     const job = ++this.job;
     const workers = Number(el.workers.value);
     this.curve = [];
-    this.budget = recipe.budget || null;
+    // The chart's budget line: the joules of a fresh constrained training, or the fine-tune's
+    // factor of the scene's least energy (each episode's own start moves it a little).
+    const factor = rule && rule !== 'none' ? Number(rule.replace('x', '')) : null;
+    const least = factor ? stage.lab.panes[0].env.leastEnergy() : null;
+    this.budget = recipe.budget || (factor && least ? Math.round(factor * least) : null);
     const worker = new Worker(new URL('../worker.js', import.meta.url), { type: 'module' });
     this.worker = worker;
     this.renderChart();
@@ -149,7 +187,7 @@ export class TrainingPanel {
     el.stop.disabled = false;
     const on = workers > 1 ? ` on ${workers} workers` : '';
     el.status.textContent = from
-      ? `Fine-tuning "${recipe.from}" to this scene${on}\u2026`
+      ? `Fine-tuning "${recipe.from}" to this scene, ${budgetPhrase(rule)}${on}\u2026`
       : `Training a ${recipe.task} policy (${recipe.budget ? `budget ${recipe.budget} J` : recipe.cost})${on}\u2026`;
     const finish = () => {
       worker.terminate();
@@ -179,7 +217,7 @@ export class TrainingPanel {
         this.renderChart();
       } else if (m.type === 'policy') {
         finish();
-        this.adopt(m, recipe);
+        this.adopt(m, recipe, rule);
       } else if (m.type === 'error') {
         finish();
         stage.errors.show('training', `training failed: ${m.message}`);
@@ -188,11 +226,13 @@ export class TrainingPanel {
     worker.postMessage({ type: 'train', job, module: stage.module, recipe, from, workers });
   }
 
-  /** Adds the trained policy to the catalogue, and plays it on the left if it finished. */
-  adopt(m, recipe) {
+  /** Adds the trained policy to the catalogue, and plays it on the left if it finished (a
+   * fine-tuned one at the budget it was fine-tuned to). */
+  adopt(m, recipe, rule) {
     const { catalogue, lab } = this.stage;
     const n = catalogue.counter + 1;
-    const what = recipe.from ? `${recipe.from}, fine-tuned here` : recipe.budget ? `budget ${recipe.budget} J` : recipe.cost === 'none' ? 'no cost' : recipe.cost;
+    const at = rule === 'none' ? 'no budget' : `${rule.replace('x', '\u00d7')}`;
+    const what = recipe.from ? `${recipe.from}, fine-tuned here at ${at}` : recipe.budget ? `budget ${recipe.budget} J` : recipe.cost === 'none' ? 'no cost' : recipe.cost;
     const label = m.stopped
       ? `trained #${n}: ${what}, stopped at ${(m.steps / 1000).toFixed(0)}k of ${(recipe.steps / 1000).toFixed(0)}k steps`
       : `trained #${n}: ${what}, ${(m.steps / 1000).toFixed(0)}k steps`;
@@ -209,7 +249,21 @@ export class TrainingPanel {
       status.textContent = `Stopped after ${m.seconds.toFixed(0)} s: the partly trained policy is in the policy lists as "${label}"; the panes are unchanged.`;
       return;
     }
-    this.policies.play(0, entry.id);
-    status.textContent = `Done in ${m.seconds.toFixed(0)} s: "${label}" now plays on the left. Evaluate to see how often it succeeds with greedy actions.`;
+    if (rule) {
+      // It plays at the budget it was fine-tuned to (the pane's knob shows it).
+      const pane = lab.panes[0];
+      const before = pane.budget;
+      pane.budget = rule;
+      try {
+        this.policies.play(0, entry.id);
+      } catch (e) {
+        pane.budget = before;
+        throw e;
+      }
+    } else {
+      this.policies.play(0, entry.id);
+    }
+    const where = rule ? ` (${budgetPhrase(rule)})` : '';
+    status.textContent = `Done in ${m.seconds.toFixed(0)} s: "${label}" now plays on the left${where}. Evaluate to see how often it succeeds with greedy actions.`;
   }
 }

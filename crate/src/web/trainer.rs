@@ -8,7 +8,7 @@ use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
 use crate::env::Env;
-use crate::rl::ppo::{decode_chunks, encode_chunks, Minibatch, Trainer, UpdateStats};
+use crate::rl::ppo::{decode_chunks, encode_chunks, Minibatch, PpoConfig, Trainer, UpdateStats};
 use crate::train::MAX_CHECKPOINT_BYTES;
 use crate::train::{Checkpoint, Progress, Recipe};
 use crate::web::convert::{bad, from_json_value, integer, is_array, js, json_of, text, to_js};
@@ -113,7 +113,9 @@ impl JsTrainer {
         let mut recipe = recipe_of(&options)?;
         recipe.from.get_or_insert_with(|| "a policy of the page".into());
         // What the options leave out is the policy's: its observation, its reward's shaping and
-        // budget rule, and its PPO settings (the learning rate a tenth of its own).
+        // budget rule, and its PPO settings, but for the learning rate: a fresh training's, as
+        // `pushwork train --from` takes it (fine-tuning friction-aware to the paper's scene at
+        // 1.25x its least energy succeeded in 0.14 of episodes at 3e-5, 1.00 at 3e-4: docs/lab.md).
         let file = &policy.file;
         let given = |k: &str| named(&options, k);
         if let Some(t) = &file.task_config {
@@ -144,7 +146,7 @@ impl JsTrainer {
         o.minibatch_size.get_or_insert(c.minibatch_size);
         o.update_epochs.get_or_insert(c.update_epochs);
         o.ent_coef.get_or_insert(c.ent_coef);
-        o.learning_rate.get_or_insert(c.learning_rate / 10.0);
+        o.learning_rate.get_or_insert(PpoConfig::default().learning_rate);
         check_page_limits(&recipe)?;
         let trainer = recipe.trainer_from(file).map_err(js)?;
         Ok(JsTrainer { trainer, recipe, job: None })
