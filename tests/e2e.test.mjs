@@ -302,20 +302,20 @@ test('training spread over 1, 2 and 4 workers gives the same policy, byte for by
   await page.close();
 });
 
-test('the default in-tab training fine-tunes the left policy to the scene on screen at 1.25x: it succeeds and spends visibly less than the no-cost pane', async () => {
+test('the default in-tab training fine-tunes the left policy to the scene on screen at 1.3x: it succeeds and spends visibly less than the no-cost pane', async () => {
   const page = await open();
-  // The defaults, untouched: fine-tune the physics-aware policy, at 1.25 times the least energy.
+  // The defaults, untouched: fine-tune the physics-aware policy, at 1.3 times the least energy.
   assert.equal(await page.$eval('#train-cost', (e) => e.value), 'fine-tune');
-  assert.equal(await page.$eval('#train-factor', (e) => e.value), '1.25x');
+  assert.equal(await page.$eval('#train-factor', (e) => e.value), '1.3x');
   assert.ok(await page.isVisible('#train-factor') && !(await page.isVisible('#train-budget')));
   const steps = Number(await page.$eval('#train-steps', (e) => e.value));
   assert.ok(steps >= 500000, `${steps} steps`);
   await page.click('#train-start');
   await page.waitForFunction(() => /^Done in/.test(document.getElementById('train-status').textContent), null, { timeout: 15 * 60 * 1000 });
   const status = await page.textContent('#train-status');
-  assert.match(status, /now plays on the left \(budget 1\.25\u00d7 least energy\)/);
-  assert.match(await page.$eval('#policy-a option:checked', (o) => o.textContent), /fine-tuned here at 1\.25\u00d7/);
-  assert.match(await page.textContent('#budget-value-a'), /1\.25\u00d7 least = \d+ J/);
+  assert.match(status, /now plays on the left \(budget 1\.3\u00d7 least energy\)/);
+  assert.match(await page.$eval('#policy-a option:checked', (o) => o.textContent), /fine-tuned here at 1\.3\u00d7/);
+  assert.match(await page.textContent('#budget-value-a'), /1\.3\u00d7 least = \d+ J/);
   // Both panes over 100 greedy episodes of the scene on screen (its start noise), in the lab's
   // evaluation worker: the fine-tuned robot keeps its budget, the no-cost one overspends it.
   const [a, b] = await lab(page, () => window.pushworkLab.evaluation.evaluator.evaluate(100).then((r) => r.reports));
@@ -323,7 +323,7 @@ test('the default in-tab training fine-tunes the left policy to the scene on scr
   assert.ok(a.successRate >= 0.9, `fine-tuned: success ${a.successRate}`);
   assert.ok(a.withinBudget >= 0.9, `fine-tuned: within its ${budget} J in ${a.withinBudget}`);
   assert.ok(b.successRate >= 0.9 && b.meanEnergy > budget, `no cost: success ${b.successRate}, ${b.meanEnergy} J against the ${budget} J budget`);
-  assert.ok(a.meanEnergy <= 0.85 * b.meanEnergy, `fine-tuned ${a.meanEnergy} J against no cost ${b.meanEnergy} J`);
+  assert.ok(a.meanEnergy <= 0.9 * b.meanEnergy, `fine-tuned ${a.meanEnergy} J against no cost ${b.meanEnergy} J`);
   assert.deepEqual(page.errors, []);
   await page.close();
 });

@@ -8,10 +8,10 @@ import { BUDGET_KNOB, budgetPhrase, editOptions } from '../lab.js';
 
 const FINE_TUNE = 'fine-tune';
 /** The fine-tune's defaults: a budget that the no-cost robot overspends in the paper's friction
- * scene (it spends 1.45 times the least energy there), and the steps and learning rate that bring
- * the shipped physics-aware policy within it there in under 3 minutes on one worker (docs/lab.md
- * has the measurements). */
-export const FINE_TUNE_BUDGET = '1.25x';
+ * scene (it spends 1.45 times the least energy there) and that the fine-tune reaches with the
+ * bands swapped too (1.25x it does not), and the steps and learning rate that bring the shipped
+ * physics-aware policy within it in under 3 minutes on one worker (docs/lab.md). */
+export const FINE_TUNE_BUDGET = '1.3x';
 export const FINE_TUNE_STEPS = '700000';
 const FINE_TUNE_LR = 6e-4;
 const FRESH_STEPS = '600000';
