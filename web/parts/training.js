@@ -231,7 +231,8 @@ export class TrainingPanel {
   adopt(m, recipe, rule) {
     const { catalogue, lab } = this.stage;
     const n = catalogue.counter + 1;
-    const at = rule === 'none' ? 'no budget' : `${rule.replace('x', '\u00d7')}`;
+    // `rule`: a fine-tune's budget ('none' or a factor), null for a fresh training.
+    const at = rule === 'none' ? 'no budget' : rule && rule.replace('x', '\u00d7');
     const what = recipe.from ? `${recipe.from}, fine-tuned here at ${at}` : recipe.budget ? `budget ${recipe.budget} J` : recipe.cost === 'none' ? 'no cost' : recipe.cost;
     const label = m.stopped
       ? `trained #${n}: ${what}, stopped at ${(m.steps / 1000).toFixed(0)}k of ${(recipe.steps / 1000).toFixed(0)}k steps`
