@@ -311,10 +311,14 @@ test('the default in-tab training fine-tunes the left policy to the scene on scr
   const steps = Number(await page.$eval('#train-steps', (e) => e.value));
   assert.ok(steps >= 500000, `${steps} steps`);
   await page.click('#train-start');
+  // What describes the running training cannot change under it.
+  for (const id of ['train-cost', 'train-factor', 'train-steps', 'train-workers']) assert.ok(await page.$eval(`#${id}`, (e) => e.disabled), `#${id} is enabled during training`);
   await page.waitForFunction(() => /^Done in/.test(document.getElementById('train-status').textContent), null, { timeout: 15 * 60 * 1000 });
   const status = await page.textContent('#train-status');
   assert.match(status, /now plays on the left \(budget 1\.3\u00d7 least energy\)/);
-  assert.match(await page.$eval('#policy-a option:checked', (o) => o.textContent), /fine-tuned here at 1\.3\u00d7/);
+  assert.ok(!(await page.$eval('#train-cost', (e) => e.disabled)));
+  // Its name says which scene it was fine-tuned to, not that it plays any.
+  assert.match(await page.$eval('#policy-a option:checked', (o) => o.textContent), /fine-tuned to one scene \(mu 0\.2 below, 0\.8 above, 10 kg\) at 1\.3\u00d7/);
   assert.match(await page.textContent('#budget-value-a'), /1\.3\u00d7 least = \d+ J/);
   // Both panes over 100 greedy episodes of the scene on screen (its start noise), in the lab's
   // evaluation worker: the fine-tuned robot keeps its budget, the no-cost one overspends it.
@@ -324,6 +328,9 @@ test('the default in-tab training fine-tunes the left policy to the scene on scr
   assert.ok(a.withinBudget >= 0.9, `fine-tuned: within its ${budget} J in ${a.withinBudget}`);
   assert.ok(b.successRate >= 0.9 && b.meanEnergy > budget, `no cost: success ${b.successRate}, ${b.meanEnergy} J against the ${budget} J budget`);
   assert.ok(a.meanEnergy <= 0.9 * b.meanEnergy, `fine-tuned ${a.meanEnergy} J against no cost ${b.meanEnergy} J`);
+  // Another policy on the left: the panel's words about the panes say they are of before.
+  await page.selectOption('#policy-a', 'friction-none');
+  assert.match(await page.textContent('#train-status'), /^Before the last change of scene, policy or budget: Done in/);
   assert.deepEqual(page.errors, []);
   await page.close();
 });
@@ -904,6 +911,9 @@ test('phone 390x844: no sideways scroll, labels apart and masses on or beside th
     for (const side of ['a', 'b']) assert.deepEqual(await labelProblems(page, side), [], `${task}, pane ${side}`);
     assert.equal(await page.isVisible('#legend'), true, 'a legend');
     assert.ok((await page.$$('#legend .item')).length >= 2);
+    // Both canvases start at the same height, whatever the knob's words in the left pane.
+    const tops = await page.$$eval('canvas.scene', (cs) => cs.map((c) => Math.round(c.getBoundingClientRect().top)));
+    assert.equal(tops[0], tops[1], `${task}: canvases at ${tops}`);
   }
   await page.close();
 });

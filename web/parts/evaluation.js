@@ -114,7 +114,7 @@ export class EvaluationPanel {
       const { i, entry } = panes[k];
       const side = this.views[i].side.toUpperCase();
       const energy = r.meanEnergy === null ? 'no successes' : `${r.meanEnergy.toFixed(1)} J per success`;
-      const within = r.withinBudget === null ? '' : `, ${(100 * r.withinBudget).toFixed(0)}% within ${entry.aware ? `the episode's budget (${lab.panes[i].budget})` : `${r.budget} J`}`;
+      const within = r.withinBudget === null ? '' : `, ${(100 * r.withinBudget).toFixed(0)}% within ${entry.aware ? `the episode's budget (${lab.panes[i].budget.replace('x', '\u00d7')})` : `${r.budget} J`}`;
       const alpha = r.medianAlpha === null ? '' : `, median alpha ${r.medianAlpha.toFixed(2)}`;
       const heavy = r.heavyRate === null ? '' : `, heavy box in ${(100 * r.heavyRate).toFixed(0)}% of successes`;
       return `${side} (${entry.label}): success ${r.successRate.toFixed(2)}, ${energy}${within}${alpha}${heavy}, ${r.meanSteps.toFixed(0)} steps on average`;

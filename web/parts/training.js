@@ -15,8 +15,9 @@ export const FINE_TUNE_BUDGET = '1.3x';
 export const FINE_TUNE_STEPS = '700000';
 const FINE_TUNE_LR = 6e-4;
 const FRESH_STEPS = '600000';
+const STALE = 'Before the last change of scene, policy or budget: ';
 const COSTS = [
-  [FINE_TUNE, 'fine-tune the left physics-aware policy to this scene, at a budget (when it plays one)'],
+  [FINE_TUNE, 'fine-tune the left policy to this scene, at a budget'],
   ['budget', 'no cost, under an energy budget (constrained PPO)'],
   ['none', 'no physical cost (time only)'],
   ['pushing-running', 'paper: pushing energy, running bounds'],
@@ -62,7 +63,13 @@ export class TrainingPanel {
     });
     // Fine-tuning is offered, and chosen unless the user chose otherwise, when the left pane
     // plays a physics-aware policy; otherwise the choice falls back to no cost.
-    stage.on('rebuilt', () => this.offerFineTune());
+    stage.on('rebuilt', () => {
+      this.offerFineTune();
+      // A finished training's words ("now plays on the left") describe the panes it left: once
+      // the scene, a policy or a budget changes, they say so.
+      const text = this.el.status.textContent;
+      if (text.startsWith('Done')) this.el.status.textContent = STALE + text;
+    });
     this.budgetLabel();
     this.renderChart();
   }
@@ -157,10 +164,13 @@ export class TrainingPanel {
     lineChart(this.el.chart, [
       { label: 'success rate', color: '#146c2e', marker: 'triangle', points: c.map((p) => [x(p), p.successRate === null ? NaN : 100 * p.successRate]) },
     ], { xLabel: 'training steps (thousands)', yLabel: 'success (%)', xMin: 0, xMax, yMin: 0, yMax: 100, title: 'Training: success rate', empty });
+    // Room above the budget line, so that the curve under it and the line stay apart.
+    const energies = c.map((p) => p.successEnergy).filter((e) => e !== null);
+    const top = Math.max(budget || 0, ...energies);
     lineChart(this.el.energyChart, [
       { label: 'energy of successes', color: '#7a4b00', dash: [5, 3], marker: 'square', points: c.map((p) => [x(p), p.successEnergy === null ? NaN : p.successEnergy]) },
     ], {
-      xLabel: 'training steps (thousands)', yLabel: 'J per success', xMin: 0, xMax, yMin: 0,
+      xLabel: 'training steps (thousands)', yLabel: 'J per success', xMin: 0, xMax, yMin: 0, yMax: top > 0 ? 1.25 * top : undefined,
       refs: budget ? [{ y: budget, label: `budget ${budget} J`, color: '#7a4b00' }] : [],
       title: 'Training: energy of successes', empty,
     });
@@ -182,8 +192,7 @@ export class TrainingPanel {
     const worker = new Worker(new URL('../worker.js', import.meta.url), { type: 'module' });
     this.worker = worker;
     this.renderChart();
-    el.start.disabled = true;
-    el.workers.disabled = true;
+    this.lock(true);
     el.stop.disabled = false;
     const on = workers > 1 ? ` on ${workers} workers` : '';
     el.status.textContent = from
@@ -193,8 +202,7 @@ export class TrainingPanel {
       worker.terminate();
       this.worker = null;
       if (!this.curve.length) this.renderChart();
-      el.start.disabled = false;
-      el.workers.disabled = false;
+      this.lock(false);
       el.stop.disabled = true;
     };
     worker.onerror = (ev) => {
@@ -226,6 +234,15 @@ export class TrainingPanel {
     worker.postMessage({ type: 'train', job, module: stage.module, recipe, from, workers });
   }
 
+  /** Locks what describes a running training (its reward, budget, steps and workers) while it
+   * runs, so that the panel shows the training that runs. */
+  lock(running) {
+    const { el } = this;
+    for (const c of [el.start, el.workers, el.cost, el.steps, el.factor]) c.disabled = running;
+    if (running) el.budget.disabled = true;
+    else this.budgetLabel();
+  }
+
   /** Adds the trained policy to the catalogue, and plays it on the left if it finished (a
    * fine-tuned one at the budget it was fine-tuned to). */
   adopt(m, recipe, rule) {
@@ -233,7 +250,7 @@ export class TrainingPanel {
     const n = catalogue.counter + 1;
     // `rule`: a fine-tune's budget ('none' or a factor), null for a fresh training.
     const at = rule === 'none' ? 'no budget' : rule && rule.replace('x', '\u00d7');
-    const what = recipe.from ? `${recipe.from}, fine-tuned here at ${at}` : recipe.budget ? `budget ${recipe.budget} J` : recipe.cost === 'none' ? 'no cost' : recipe.cost;
+    const what = recipe.from ? `${recipe.from} fine-tuned to one scene (${sceneWords(recipe.scene)}) at ${at}` : recipe.budget ? `budget ${recipe.budget} J` : recipe.cost === 'none' ? 'no cost' : recipe.cost;
     const label = m.stopped
       ? `trained #${n}: ${what}, stopped at ${(m.steps / 1000).toFixed(0)}k of ${(recipe.steps / 1000).toFixed(0)}k steps`
       : `trained #${n}: ${what}, ${(m.steps / 1000).toFixed(0)}k steps`;
@@ -267,4 +284,13 @@ export class TrainingPanel {
     const where = rule ? ` (${budgetPhrase(rule)})` : '';
     status.textContent = `Done in ${m.seconds.toFixed(0)} s: "${label}" now plays on the left${where}. Evaluate to see how often it succeeds with greedy actions.`;
   }
+}
+
+/** A scene's floor and masses in a few words, to tell fine-tuned policies apart: "mu 0.2 below,
+ * 0.8 above, 10 kg" (a band line at y = 0) or "mu 0.5, 10 and 50 kg". */
+export function sceneWords(cfg) {
+  const f = cfg.floor;
+  const mu = f.muBelow === f.muAbove ? `mu ${f.muBelow}` : `mu ${f.muBelow} below, ${f.muAbove} above`;
+  const kg = cfg.boxes.map((b) => b.mass);
+  return `${mu}, ${kg.length > 1 ? `${kg.slice(0, -1).join(', ')} and ${kg[kg.length - 1]}` : kg[0]} kg`;
 }
