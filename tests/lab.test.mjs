@@ -355,5 +355,10 @@ test('Trainer.fineTune keeps the policy\'s settings but takes a fresh training\'
   const lab = trained({ budgetRule: { kind: 'factor', factor: 1.25 }, ppo: { learningRate: 6e-4 } });
   assert.ok(Math.abs(lab.training.config.learning_rate - 6e-4) < 1e-9);
   assert.deepEqual(lab.task_config.budget, { kind: 'factor', factor: 1.25 });
+  // Its progress counts to the steps it will end at: whole updates of 32 x 256 steps.
+  const trainer = wasm.Trainer.fineTune(start, { task: 'friction', cost: 'none', seed: 3, steps: 9000 });
+  const p = trainer.run(1);
+  assert.deepEqual([p.steps, p.totalSteps, p.done], [8192, 16384, false]);
+  trainer.free();
   start.free();
 });

@@ -251,8 +251,9 @@ export class TrainingPanel {
     // `rule`: a fine-tune's budget ('none' or a factor), null for a fresh training.
     const at = rule === 'none' ? 'no budget' : rule && rule.replace('x', '\u00d7');
     const what = recipe.from ? `${recipe.from} fine-tuned to one scene (${sceneWords(recipe.scene)}) at ${at}` : recipe.budget ? `budget ${recipe.budget} J` : recipe.cost === 'none' ? 'no cost' : recipe.cost;
+    const total = this.curve.length ? this.curve[this.curve.length - 1].totalSteps : recipe.steps;
     const label = m.stopped
-      ? `trained #${n}: ${what}, stopped at ${(m.steps / 1000).toFixed(0)}k of ${(recipe.steps / 1000).toFixed(0)}k steps`
+      ? `trained #${n}: ${what}, stopped at ${(m.steps / 1000).toFixed(0)}k of ${(total / 1000).toFixed(0)}k steps`
       : `trained #${n}: ${what}, ${(m.steps / 1000).toFixed(0)}k steps`;
     // A fine-tuned physics-aware policy is listed where its origin is.
     const origin = recipe.from ? lab.catalogue.forTask(lab.scene.task).find((e) => e.label === recipe.from) : null;

@@ -181,7 +181,9 @@ impl JsTrainer {
         let last = done.last().cloned().unwrap_or_default();
         to_js(&RunProgress {
             steps: st.global_step,
-            total_steps: st.config.total_steps,
+            // The steps the training will have taken when done: whole updates, so at least the
+            // recipe's (705k for 700k of 8,192-step updates), the figure `steps` ends at.
+            total_steps: st.config.num_updates() * st.config.batch_size() as u64,
             updates: st.updates,
             done: self.trainer.done(),
             episodes: p.episodes,

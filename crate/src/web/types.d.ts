@@ -250,7 +250,8 @@ export interface UpdateStats {
   lagrangeMultiplier: number; episodeEnergy: number | null; costVLoss: number;
 }
 
-/** What `trainer.run(updates)` returns. */
+/** What `trainer.run(updates)` returns; `totalSteps`: the steps when done (whole updates, so at
+ * least the recipe's `steps`). */
 export interface Progress {
   steps: number; totalSteps: number; updates: number; done: boolean;
   /** Episodes that ended in the updates of this call, their success rate and mean energy of successes. */
