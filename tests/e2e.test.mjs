@@ -604,6 +604,12 @@ test('the notes describe the scene on screen, or say that they describe the defa
   assert.equal(await top(), y0, 'the panes stay where they were');
   await page.click('#physics-defaults');
   assert.doesNotMatch(await note(), /default scene/);
+  // Another policy in a pane (as after a training in the tab): the note is of the default pair.
+  const left = await page.$eval('#policy-a', (e) => e.value);
+  await page.selectOption('#policy-a', 'mass-near-budget-60');
+  assert.match(await note(), /default scene and policies/i, await note());
+  await page.selectOption('#policy-a', left);
+  assert.doesNotMatch(await note(), /default scene/);
   // A dragged start is a change of the scene too.
   await page.goto(`${URL}#task=friction&robot=-2.000,-1.000,0.000&boxes=-1.200,-1.000,0.000`);
   await page.waitForFunction(() => window.pushworkLab.lab.scene.placement !== null);

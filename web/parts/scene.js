@@ -71,15 +71,18 @@ export class SceneControls {
     el.seed.value = lab.scene.seed;
   }
 
-  /** The task's note. Its numbers are measured on the task's default scene: once the scene is
-   * changed (physics edits, a dragged start, a moved goal), the note says so. It keeps the height
-   * of its longer form either way, so that the panes below never jump. */
+  /** The task's note. Its numbers are measured on the task's default scene and pair: once the
+   * scene is changed (physics edits, a dragged start, a moved goal) or a pane plays another
+   * policy or budget than the default's, the note says so. It keeps the height of its longer
+   * form either way, so that the panes below never jump. */
   showNote(force = false) {
-    const { scene } = this.stage.lab;
+    const { scene, panes } = this.stage.lab;
     const note = this.el.note;
-    const text = this.stage.index.tasks[scene.task].note || '';
-    const changed = Object.keys(scene.edits).length > 0 || scene.placement || scene.goal;
-    const prefix = text ? 'About the default scene (you changed it): ' : '';
+    const spec = this.stage.index.tasks[scene.task];
+    const text = spec.note || '';
+    const otherPair = panes.some((p, i) => p.policyId !== spec.default[i] || p.budget !== ((spec.budgets && spec.budgets[i]) || 'none'));
+    const changed = Object.keys(scene.edits).length > 0 || scene.placement || scene.goal || otherPair;
+    const prefix = text ? 'About the default scene and policies (you changed them): ' : '';
     const shown = changed ? prefix + text : text;
     if (!force && note.textContent === shown && note.dataset.task === scene.task) return;
     note.style.minHeight = '';

@@ -141,13 +141,13 @@ export class TrainingPanel {
   }
 
   /** Shows the budget the chosen training takes: joules for a fresh constrained training, a
-   * factor of the least energy for a fine-tune, none otherwise (the joules slider, disabled). */
+   * factor of the least energy for a fine-tune, no budget control otherwise. */
   budgetLabel() {
     const cost = this.el.cost.value;
     const useBudget = cost === 'budget';
     const fineTune = cost === FINE_TUNE;
     this.el.budget.disabled = !useBudget;
-    this.el.budgetLabel.hidden = fineTune;
+    this.el.budgetLabel.hidden = !useBudget;
     this.el.factorLabel.hidden = !fineTune;
     this.el.factor.disabled = !fineTune;
     this.el.budgetValue.textContent = useBudget ? `${this.el.budget.value} J` : 'none';
