@@ -16,6 +16,8 @@ export const FINE_TUNE_STEPS = '700000';
 const FINE_TUNE_LR = 6e-4;
 const FRESH_STEPS = '600000';
 const STALE = 'Before the last change of scene, policy or budget: ';
+/** A knob's budget rule as its factor of the least energy ('1.3x': 1.3), or null for 'none'. */
+const factorOf = (rule) => (rule && rule !== 'none' ? Number(rule.replace('x', '')) : null);
 const COSTS = [
   [FINE_TUNE, 'fine-tune the left policy to this scene, at a budget'],
   ['budget', 'no cost, under an energy budget (constrained PPO)'],
@@ -118,7 +120,7 @@ export class TrainingPanel {
     const recipe = {
       task: entry.task, cost: 'none', seed: lab.scene.seed + 1, steps: Number(this.el.steps.value), scene,
       startNoise: this.stage.facts.startNoise, from: entry.label,
-      budgetRule: rule === 'none' ? { kind: 'none' } : { kind: 'factor', factor: Number(rule.replace('x', '')) },
+      budgetRule: rule === 'none' ? { kind: 'none' } : { kind: 'factor', factor: factorOf(rule) },
       ppo: { learningRate: FINE_TUNE_LR },
     };
     return { recipe, from: entry.text, rule };
@@ -186,7 +188,7 @@ export class TrainingPanel {
     this.curve = [];
     // The chart's budget line: the joules of a fresh constrained training, or the fine-tune's
     // factor of the scene's least energy (each episode's own start moves it a little).
-    const factor = rule && rule !== 'none' ? Number(rule.replace('x', '')) : null;
+    const factor = factorOf(rule);
     const least = factor ? stage.lab.panes[0].env.leastEnergy() : null;
     this.budget = recipe.budget || (factor && least ? Math.round(factor * least) : null);
     const worker = new Worker(new URL('../worker.js', import.meta.url), { type: 'module' });
