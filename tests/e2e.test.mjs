@@ -727,6 +727,43 @@ test('bands are coloured by the scene\'s own slippery and rough band, apart from
   await page.close();
 });
 
+test('a hatched bar of the evaluation histogram is hatched up to its top', async () => {
+  const page = await open();
+  // One tall hatched bar on a canvas of its own: the share of white hatching in its top and
+  // bottom quarters.
+  const shares = await page.evaluate(async () => {
+    const { barChart } = await import(new URL('charts.js', location.href).href);
+    const c = document.createElement('canvas');
+    c.style.width = '300px';
+    c.style.height = '300px';
+    document.body.appendChild(c);
+    barChart(c, [{ label: 'B', color: '#b03a2e', hatch: true, counts: [50] }], ['0-1'], { xLabel: 'x', yLabel: 'y' });
+    const ctx = c.getContext('2d');
+    const dpr = window.devicePixelRatio || 1;
+    // The bar: the reddest column's run of rows.
+    const img = ctx.getImageData(0, 0, c.width, c.height).data;
+    const red = (x, y) => { const i = 4 * (y * c.width + x); return img[i] > 150 && img[i + 1] < 100 && img[i + 2] < 100; };
+    const white = (x, y) => { const i = 4 * (y * c.width + x); return img[i] > 220 && img[i + 1] > 220 && img[i + 2] > 220; };
+    const xs = [];
+    for (let x = 0; x < c.width; x++) if (red(x, Math.floor(c.height / 2))) xs.push(x);
+    const rows = [];
+    for (let y = 0; y < c.height; y++) if (xs.some((x) => red(x, y))) rows.push(y);
+    const [top, bottom] = [rows[0], rows[rows.length - 1]];
+    const share = (y0, y1) => {
+      let n = 0;
+      let wh = 0;
+      for (let y = y0; y < y1; y++) for (let x = xs[0]; x <= xs[xs.length - 1]; x++) { n++; if (white(x, y)) wh++; }
+      return wh / n;
+    };
+    const q = (bottom - top) / 4;
+    c.remove();
+    return { height: (bottom - top) / dpr, top: share(top, top + q), bottom: share(bottom - q, bottom) };
+  });
+  assert.ok(shares.height > 100, `bar of ${shares.height} px`);
+  assert.ok(shares.top > 0.05 && shares.top > 0.5 * shares.bottom, `white in the top quarter ${shares.top}, the bottom ${shares.bottom}`);
+  await page.close();
+});
+
 test('the training charts: no repeated ticks before any data, and one unit per axis', async () => {
   const page = await open();
   const charts = await page.$$eval('canvas.chart', (cs) => cs.map((c) => c.id));

@@ -237,10 +237,12 @@ export function barChart(canvas, series, labels, opts = {}) {
         ctx.clip();
         ctx.strokeStyle = '#ffffff';
         ctx.lineWidth = 1.5;
-        for (let d = -40; d < bwk + (Y(0) - Y(v)); d += 6) {
+        // 45-degree lines the bar's whole height, so that a tall bar is hatched to its top.
+        const tall = Y(0) - Y(v);
+        for (let d = -tall; d < bwk; d += 6) {
           ctx.beginPath();
           ctx.moveTo(x + d, Y(0));
-          ctx.lineTo(x + d + 40, Y(0) - 40);
+          ctx.lineTo(x + d + tall, Y(v));
           ctx.stroke();
         }
         ctx.restore();
