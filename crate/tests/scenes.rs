@@ -202,12 +202,17 @@ fn a_policy_file_written_for_another_observation_layout_is_refused() {
     assert!(err.contains("observation") && err.contains("layout"), "{err}");
 }
 
+/// An untrained policy (one hidden layer of 16) for `cfg`'s observation, from `seed`.
+fn untrained(cfg: &TaskConfig, seed: u64) -> Policy {
+    let env = Env::new(cfg.clone(), CostVariant::None).unwrap();
+    Policy::new(env.observation_size(), 4, &[16], &mut SeededRng::seed_from_u64(seed))
+}
+
 #[test]
 fn evaluation_draws_scenes_and_measures_each_episode_against_its_own_budget() {
     let mut cfg = TaskConfig::friction();
     cfg.observation = ObservationFrame::Scene;
-    let env = Env::new(cfg.clone(), CostVariant::None).unwrap();
-    let policy = Policy::new(env.observation_size(), 4, &[16], &mut SeededRng::seed_from_u64(1));
+    let policy = untrained(&cfg, 1);
     let opts = EvalOptions {
         episodes: 6,
         start_noise: 0.0,
@@ -245,8 +250,7 @@ fn evaluation_draws_scenes_and_measures_each_episode_against_its_own_budget() {
 fn evaluation_and_training_take_the_scenes_where_a_detour_pays() {
     let mut cfg = TaskConfig::friction();
     cfg.observation = ObservationFrame::Scene;
-    let env = Env::new(cfg.clone(), CostVariant::None).unwrap();
-    let policy = Policy::new(env.observation_size(), 4, &[16], &mut SeededRng::seed_from_u64(2));
+    let policy = untrained(&cfg, 2);
     let opts = EvalOptions {
         episodes: 6,
         start_noise: 0.0,
@@ -335,8 +339,7 @@ fn a_recipe_trains_on_its_tasks_named_scenes_beside_the_drawn_ones() {
     cfg.layout = Layout::Drawn {
         scenes: SceneDistribution { named: vec!["friction".into()], named_share: 1.0, ..d.clone() },
     };
-    let env = Env::new(cfg.clone(), CostVariant::None).unwrap();
-    let policy = Policy::new(env.observation_size(), 4, &[16], &mut SeededRng::seed_from_u64(1));
+    let policy = untrained(&cfg, 1);
     let opts = EvalOptions {
         episodes: 3,
         scenes: EvalScenes::Random { seed: 7 },
