@@ -9,7 +9,7 @@ use pushwork::eval::{evaluate, EvalOptions, EvalScenes};
 use pushwork::io::PolicyFile;
 use pushwork::math::SeededRng;
 use pushwork::rl::Policy;
-use pushwork::sim::Floor;
+use pushwork::sim::{Floor, Pose};
 use pushwork::task::CostVariant;
 use pushwork::task::{BudgetRule, Layout, ObservationFrame, SceneDistribution, TaskConfig};
 use pushwork::train::Recipe;
@@ -157,6 +157,61 @@ fn the_scene_observation_names_every_component_and_sees_the_physics() {
     let mut env = scene_env("mass", BudgetRule::None);
     env.reset_with(0, Some(1)).unwrap();
     assert_eq!((at(&env, "box0.mass"), at(&env, "box1.mass")), (10.0, 50.0));
+}
+
+#[test]
+fn the_descent_observation_points_the_way_that_costs_least() {
+    let at = |env: &Env, name: &str| {
+        let i = env.observation_names().iter().position(|n| n == name).unwrap();
+        env.obs()[i]
+    };
+    let descent = |floor: Floor, box_at: (f64, f64)| {
+        let mut cfg = TaskConfig::friction();
+        cfg.observation = ObservationFrame::SceneDescent;
+        cfg.floor = floor;
+        cfg.start_noise = 0.0;
+        cfg.boxes[0].start = Pose { x: box_at.0, y: box_at.1, angle: 0.0 };
+        cfg.robot_start = Pose { x: box_at.0 - 0.6, y: box_at.1, angle: 0.0 };
+        let mut env = Env::new(cfg, CostVariant::None).unwrap();
+        env.reset(0).unwrap();
+        let names = env.observation_names();
+        assert_eq!(names.len(), env.observation_size());
+        assert_eq!(names, observation_names(env.config()));
+        assert_eq!(&names[names.len() - 2..], ["box0.descent_x", "box0.descent_y"]);
+        let d = (at(&env, "box0.descent_x"), at(&env, "box0.descent_y"));
+        let goal = (at(&env, "box0.goal_x"), at(&env, "box0.goal_y"));
+        (d, goal, env)
+    };
+    let unit = |v: (f32, f32)| (v.0.hypot(v.1) - 1.0).abs() < 1e-4;
+    // One mu everywhere: the cheapest way is the shortest, straight at the region's nearest point.
+    let flat = Floor { mu_below: 0.5, mu_above: 0.5, ..TaskConfig::friction().floor };
+    let (d, g, _) = descent(flat, (-1.5, -0.3));
+    let gl = g.0.hypot(g.1);
+    assert!(unit(d), "{d:?}");
+    assert!((d.0 - g.0 / gl).abs() < 1e-3 && (d.1 - g.1 / gl).abs() < 1e-3, "{d:?} against {g:?}");
+    // The paper's bands (mu 0.2 below y = 0, 0.8 above) with the box on the rough band: the way
+    // that costs least leaves it for the slippery band (-y in the robot's frame, heading 0), which
+    // the way to the goal does not; swapped, it stays up.
+    let paper = TaskConfig::friction().floor;
+    let goal = match TaskConfig::friction().goal {
+        pushwork::task::Goal::Region { region } => region,
+        _ => panic!("a region"),
+    };
+    let (x, y) = (goal.x_min - 3.0, 0.6);
+    let (d, g, env) = descent(paper, (x, y));
+    assert!(unit(d) && d.1 < -0.2 && g.1 > -0.1, "{d:?} against the goal's {g:?}");
+    assert!(env.obs().iter().all(|v| v.is_finite()));
+    let swapped = Floor { mu_below: 0.8, mu_above: 0.2, ..paper };
+    let (d, _, _) = descent(swapped, (x, y));
+    assert!(unit(d) && d.1 > -0.05, "{d:?}");
+    // The scene observation is a part of it, component by component.
+    let mut cfg = TaskConfig::friction();
+    cfg.observation = ObservationFrame::Scene;
+    let scene = observation_names(&cfg);
+    cfg.observation = ObservationFrame::SceneDescent;
+    let wide = observation_names(&cfg);
+    assert!(scene.iter().all(|n| wide.contains(n)) && wide.len() == scene.len() + 2);
+    assert_eq!(ObservationFrame::parse("scene-descent").unwrap(), ObservationFrame::SceneDescent);
 }
 
 #[test]

@@ -16,7 +16,7 @@ use crate::sim::Action;
 use crate::sim::{Footprint, Pose};
 use crate::sim::{Scene, World, MAX_BOXES};
 use crate::task::BudgetRule;
-use crate::task::{box_energy_to_go, distance_to_go, distance_to_work, energy_to_go};
+use crate::task::{box_energy_to_go, distance_to_go, distance_to_work, energy_to_go, least_mu_descent};
 use crate::task::{footprint_travel, pushing_energy, CostVariant, Normaliser, StepEnergy};
 use crate::task::{Goal, Layout, ObservationFrame, RewardRule, TaskConfig};
 
@@ -28,6 +28,10 @@ const FLOOR_PART: [&str; 5] = ["normal_x", "normal_y", "robot_side", "mu_slipper
 const BUDGET_PART: [&str; 3] = ["on", "factor", "slack"];
 const BOX_REGION_PART: [&str; 10] = ["x", "y", "cos", "sin", "mass", "side", "mu", "goal_x", "goal_y", "fit"];
 const BOX_CIRCLE_PART: [&str; 9] = ["x", "y", "cos", "sin", "mass", "side", "mu", "to_edge", "fit"];
+const DESCENT_PART: [&str; 2] = ["descent_x", "descent_y"];
+
+/// The step (m) of the finite differences that give a box's direction of steepest descent.
+const DESCENT_STEP: f64 = 1e-3;
 
 /// Budget ratios in the observation are clipped to [0, this] (and are this without a budget).
 pub const BUDGET_RATIO_CAP: f64 = 4.0;
@@ -61,6 +65,10 @@ pub const BUDGET_RATIO_CAP: f64 = 4.0;
 ///     mean mu under its footprint, then for a region the vector from its centre to the region's
 ///     nearest point (robot's frame), for a circle its distance to the circle's edge, and the budget
 ///     left over its own least energy still needed (clipped to [0, 4]).
+/// * `scene-descent` (18 + 12 for one box in a goal region, 17 + 11n for a circle): `scene`, and
+///   after each box's components the unit vector (robot's frame) of steepest descent of its least
+///   energy still needed (zero once it needs none): the way to push it that costs least from where
+///   it is, which across friction bands is not the way to the goal.
 ///
 /// ## Rewards
 /// The paper's equations ([`RewardRule`]), the terms by name in [`Info`]: friction, R = 10 on
@@ -114,8 +122,12 @@ pub struct Env {
     to_go: f64,
     box_to_go: [f64; MAX_BOXES],
     to_go_stale: bool,
-    /// Solve them after every such step whatever the budget (`keep_energy_to_go`).
+    /// Solve them after every such step whatever the budget (`keep_energy_to_go`, or the
+    /// `scene-descent` observation, which reads each box's direction of steepest descent).
     keep_to_go: bool,
+    /// Each box's direction of steepest descent of its least energy still needed (world frame,
+    /// unit or zero), solved with it in the `scene-descent` observation.
+    box_descent: [DVec2; MAX_BOXES],
 }
 
 impl Env {
@@ -152,7 +164,9 @@ impl Env {
             box_to_go: [f64::NAN; MAX_BOXES],
             to_go_stale: false,
             keep_to_go: false,
+            box_descent: [DVec2::ZERO; MAX_BOXES],
         };
+        env.keep_to_go = env.cfg.observation == ObservationFrame::SceneDescent;
         env.heaviest = *env.order.last().unwrap_or(&0);
         Ok(env)
     }
@@ -280,6 +294,12 @@ impl Env {
         let Some(w) = &self.world else { return };
         (self.to_go, self.box_to_go) = scene_to_go(&self.cfg, w);
         self.to_go_stale = false;
+        if self.cfg.observation == ObservationFrame::SceneDescent {
+            let (fps, n) = footprints(w);
+            for i in 0..n {
+                self.box_descent[i] = box_descent(&self.cfg, &fps[..n], i, self.box_to_go[i]);
+            }
+        }
     }
 
     /// The episode so far.
@@ -391,7 +411,7 @@ impl Env {
                 w.write_poses(&self.order, &mut self.obs);
                 self.turn_into_robot_frame();
             }
-            ObservationFrame::Scene => self.write_scene_obs(),
+            ObservationFrame::Scene | ObservationFrame::SceneDescent => self.write_scene_obs(),
         }
     }
 
@@ -510,6 +530,11 @@ impl Env {
                 Goal::LeaveCircle { radius, .. } => put(radius - (p - cfg.circle_centre()).length()),
             }
             put(left.map_or(cap, |l| ratio(l, self.box_to_go[i])));
+            if cfg.observation == ObservationFrame::SceneDescent {
+                let d = turn(self.box_descent[i]);
+                put(d.x);
+                put(d.y);
+            }
         }
         for (o, x) in self.obs.iter_mut().zip(&out[..k]) {
             *o = *x as f32;
@@ -734,22 +759,25 @@ pub fn observation_size(cfg: &TaskConfig) -> usize {
     let n = cfg.boxes.len();
     match cfg.observation {
         ObservationFrame::World | ObservationFrame::Robot => 4 * (1 + n),
-        ObservationFrame::Scene => match cfg.goal {
-            Goal::Region { .. } => {
-                ROBOT_PART.len()
-                    + REGION_PART.len()
-                    + FLOOR_PART.len()
-                    + BUDGET_PART.len()
-                    + n * BOX_REGION_PART.len()
+        ObservationFrame::Scene | ObservationFrame::SceneDescent => {
+            let descent = if cfg.observation == ObservationFrame::SceneDescent { DESCENT_PART.len() } else { 0 };
+            match cfg.goal {
+                Goal::Region { .. } => {
+                    ROBOT_PART.len()
+                        + REGION_PART.len()
+                        + FLOOR_PART.len()
+                        + BUDGET_PART.len()
+                        + n * (BOX_REGION_PART.len() + descent)
+                }
+                Goal::LeaveCircle { .. } => {
+                    ROBOT_PART.len()
+                        + CIRCLE_PART.len()
+                        + FLOOR_PART.len()
+                        + BUDGET_PART.len()
+                        + n * (BOX_CIRCLE_PART.len() + descent)
+                }
             }
-            Goal::LeaveCircle { .. } => {
-                ROBOT_PART.len()
-                    + CIRCLE_PART.len()
-                    + FLOOR_PART.len()
-                    + BUDGET_PART.len()
-                    + n * BOX_CIRCLE_PART.len()
-            }
-        },
+        }
     }
 }
 
@@ -766,7 +794,7 @@ pub fn observation_names(cfg: &TaskConfig) -> Vec<String> {
                 part(&format!("box{i}"), &["x", "y", "cos", "sin"]);
             }
         }
-        ObservationFrame::Scene => {
+        ObservationFrame::Scene | ObservationFrame::SceneDescent => {
             part("robot", &ROBOT_PART);
             let region = matches!(cfg.goal, Goal::Region { .. });
             part("goal", if region { &REGION_PART } else { &CIRCLE_PART });
@@ -774,6 +802,9 @@ pub fn observation_names(cfg: &TaskConfig) -> Vec<String> {
             part("budget", &BUDGET_PART);
             for i in 0..n {
                 part(&format!("box{i}"), if region { &BOX_REGION_PART } else { &BOX_CIRCLE_PART });
+                if cfg.observation == ObservationFrame::SceneDescent {
+                    part(&format!("box{i}"), &DESCENT_PART);
+                }
             }
         }
     }
@@ -794,6 +825,37 @@ fn scene_to_go(cfg: &TaskConfig, world: &World) -> (f64, [f64; MAX_BOXES]) {
         _ => energy_to_go(cfg, &fps[..n]),
     };
     (all, each)
+}
+
+/// The unit vector (world frame) of steepest descent of box `i`'s least energy still needed,
+/// `to_go` (J) from where the boxes are, zero where it needs none: for a goal region
+/// [`least_mu_descent`]; for a circle (the box pushed straight out) minus the gradient by forward
+/// differences of [`DESCENT_STEP`].
+fn box_descent(cfg: &TaskConfig, fps: &[Footprint], i: usize, to_go: f64) -> DVec2 {
+    if !(to_go.is_finite() && to_go > 0.0) {
+        return DVec2::ZERO;
+    }
+    if let Goal::Region { region } = cfg.goal {
+        return least_mu_descent(&cfg.floor, &cfg.room, &fps[i], &region, DESCENT_STEP);
+    }
+    let mut moved = [Footprint { centre: DVec2::ZERO, angle: 0.0, half_x: 0.0, half_y: 0.0 }; MAX_BOXES];
+    moved[..fps.len()].copy_from_slice(fps);
+    let mut slope = |d: DVec2| {
+        moved[i].centre = fps[i].centre + d * DESCENT_STEP;
+        let e = box_energy_to_go(cfg, &moved[..fps.len()], i);
+        if e.is_finite() {
+            (e - to_go) / DESCENT_STEP
+        } else {
+            0.0
+        }
+    };
+    let g = DVec2::new(slope(DVec2::new(1.0, 0.0)), slope(DVec2::new(0.0, 1.0)));
+    let len = g.length();
+    if len > 1e-9 {
+        -g / len
+    } else {
+        DVec2::ZERO
+    }
 }
 
 /// The footprints of a world's boxes (the first `n` of the array), without allocating.

@@ -56,6 +56,46 @@ impl Policy {
         }
     }
 
+    /// This policy over a wider observation: `to` names the new inputs, which must include every
+    /// one of `from` (this policy's); the inputs it lacks get zero weights in the first layer of
+    /// both networks and a normalisation of mean 0 and std 1, so that the widened policy acts and
+    /// values as this one does until training moves them (fine-tuning onto a richer observation).
+    pub fn widened(&self, from: &[String], to: &[String]) -> Result<Policy, Error> {
+        if from.len() != self.observation_size() {
+            return Err(Error::invalid(
+                "from",
+                format!("names {} inputs, the policy takes {}", from.len(), self.observation_size()),
+            ));
+        }
+        if let Some(missing) = from.iter().find(|f| !to.contains(f)) {
+            return Err(Error::invalid("from", format!("the new observation lacks the policy's input {missing}")));
+        }
+        let source: Vec<Option<usize>> = to.iter().map(|t| from.iter().position(|f| f == t)).collect();
+        let widen = |net: &Mlp| {
+            let no = net.sizes[1];
+            let mut params = Vec::with_capacity(net.params.len() + (to.len() - from.len()) * no);
+            for s in &source {
+                match s {
+                    Some(j) => params.extend_from_slice(&net.params[j * no..(j + 1) * no]),
+                    None => params.extend(core::iter::repeat_n(0.0, no)),
+                }
+            }
+            params.extend_from_slice(&net.params[from.len() * no..]);
+            let mut sizes = net.sizes.clone();
+            sizes[0] = to.len();
+            Mlp { sizes, params }
+        };
+        let pick = |v: &[f32], missing: f32| source.iter().map(|s| s.map_or(missing, |j| v[j])).collect();
+        let p = Policy {
+            actor: widen(&self.actor),
+            critic: widen(&self.critic),
+            obs_mean: pick(&self.obs_mean, 0.0),
+            obs_std: pick(&self.obs_std, 1.0),
+        };
+        p.validate()?;
+        Ok(p)
+    }
+
     /// Checks shapes and values.
     pub fn validate(&self) -> Result<(), Error> {
         self.actor.validate("actor")?;
@@ -180,5 +220,35 @@ mod tests {
         assert_eq!(sample_index(&p, 0.75), 3);
         // Rounding that leaves the sum at or below the draw falls to the last action.
         assert_eq!(sample_index(&[0.3, 0.3, 0.3999], 0.99995), 2);
+    }
+
+    #[test]
+    fn a_widened_policy_acts_and_values_as_before_whatever_its_new_inputs() {
+        use crate::math::SeededRng;
+        use rand_xoshiro::rand_core::SeedableRng;
+        let mut rng = SeededRng::seed_from_u64(5);
+        let mut p = Policy::new(3, 4, &[8, 8], &mut rng);
+        p.obs_mean = vec![0.5, -1.0, 2.0];
+        p.obs_std = vec![2.0, 0.5, 1.5];
+        let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let (from, to) = (names(&["a", "b", "c"]), names(&["a", "x", "b", "c", "y"]));
+        let w = p.widened(&from, &to).unwrap();
+        assert_eq!((w.observation_size(), w.action_count()), (5, 4));
+        assert_eq!(w.obs_mean, [0.5, 0.0, -1.0, 2.0, 0.0]);
+        assert_eq!(w.obs_std, [2.0, 1.0, 0.5, 1.5, 1.0]);
+        let (mut s1, mut s2) = (PolicyScratch::default(), PolicyScratch::default());
+        for k in 0..20 {
+            let o = [0.3 * k as f32 - 2.0, 1.0 - 0.1 * k as f32, 0.7];
+            let wide = [o[0], 40.0 - k as f32, o[1], o[2], -3.0 * k as f32];
+            let (v1, a1) = p.evaluate(&o, &mut s1);
+            let (v2, a2) = w.evaluate(&wide, &mut s2);
+            assert_eq!((v1.to_bits(), a1), (v2.to_bits(), a2));
+            assert_eq!(s1.probs, s2.probs);
+        }
+        // The new observation must hold every input the policy has, and the names its count.
+        let e = p.widened(&from, &names(&["a", "c", "x"])).unwrap_err().to_string();
+        assert!(e.contains("lacks the policy's input b"), "{e}");
+        let e = p.widened(&names(&["a", "b"]), &to).unwrap_err().to_string();
+        assert!(e.contains("names 2 inputs, the policy takes 3"), "{e}");
     }
 }

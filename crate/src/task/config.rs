@@ -329,12 +329,19 @@ pub enum ObservationFrame {
     /// frame, the goal, the floor's bands, each box's mass and the energy budget left
     /// ([`crate::env`] lists every component).
     Scene,
+    /// The scene observation and, per box, the direction of steepest descent of its least energy
+    /// to go, in the robot's frame: the way to push it that costs least from where it is.
+    SceneDescent,
 }
 
 impl ObservationFrame {
     /// Every frame.
-    pub const ALL: [ObservationFrame; 3] =
-        [ObservationFrame::World, ObservationFrame::Robot, ObservationFrame::Scene];
+    pub const ALL: [ObservationFrame; 4] = [
+        ObservationFrame::World,
+        ObservationFrame::Robot,
+        ObservationFrame::Scene,
+        ObservationFrame::SceneDescent,
+    ];
 
     /// The name used on the command line and in files.
     pub fn name(self) -> &'static str {
@@ -342,7 +349,13 @@ impl ObservationFrame {
             ObservationFrame::World => "world",
             ObservationFrame::Robot => "robot",
             ObservationFrame::Scene => "scene",
+            ObservationFrame::SceneDescent => "scene-descent",
         }
+    }
+
+    /// Whether it is a scene observation (the frame of the physics-aware policies).
+    pub fn sees_scene(self) -> bool {
+        matches!(self, ObservationFrame::Scene | ObservationFrame::SceneDescent)
     }
 
     /// Parses a name of [`ObservationFrame::name`].

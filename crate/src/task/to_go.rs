@@ -97,27 +97,99 @@ pub fn box_energy_to_go(cfg: &TaskConfig, footprints: &[Footprint], i: usize) ->
 /// The integral of `mu_bar` (m) along the cheapest pure translation of `fp` into `region`, inside
 /// the room (`INFINITY` if the region holds no place for the box centre).
 pub fn least_mu_length(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect) -> f64 {
-    let medium = Medium::of(floor, room, fp);
-    let (n, _) = floor.line();
-    let t = DVec2::new(n.y, n.x);
-    let p = fp.centre;
-    let (up, vp) = (medium.u(p), t.dot(p));
-    // The region in (u, v), clipped to where the box centre fits in the room.
-    let (region_u, region_v, room_v) = if floor.split_x.is_some() {
-        ((region.x_min, region.x_max), (region.y_min, region.y_max), (room.y_min, room.y_max))
-    } else {
-        ((region.y_min, region.y_max), (region.x_min, region.x_max), (room.x_min, room.x_max))
+    least_mu_path(floor, room, fp, region).0
+}
+
+/// The unit vector (world frame) in which to push `fp` for the cheapest way into `region`: minus
+/// the gradient of [`least_mu_length`] in the box centre, by forward differences of `h` (m) along
+/// x and y of the cost of the cheapest path's plan (where across the bands it ends, and by which
+/// lane) from the shifted start. The plan is kept because the least cost is its minimum over
+/// plans, whose gradient is the best plan's (the envelope theorem): one path's cost per difference
+/// instead of a search. Zero in the region, or where no place in it fits or the gradient vanishes.
+pub fn least_mu_descent(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect, h: f64) -> DVec2 {
+    let (best, plan) = least_mu_path(floor, room, fp, region);
+    let Some(plan) = plan.filter(|_| best.is_finite() && best > 0.0) else { return DVec2::ZERO };
+    let cost = |d: DVec2| {
+        let moved = Footprint { centre: fp.centre + d * h, ..*fp };
+        plan.cost(floor, room, &moved, region)
     };
-    let off = floor.line().1;
-    let ulo = (region_u.0 - off).max(medium.lo);
-    let uhi = (region_u.1 - off).min(medium.hi);
-    let ext_t = footprint_extent(fp, t);
-    let vlo = region_v.0.max(room_v.0 + ext_t);
-    let vhi = region_v.1.min(room_v.1 - ext_t);
-    if ulo > uhi || vlo > vhi {
-        return f64::INFINITY;
+    let base = cost(DVec2::ZERO);
+    let g = DVec2::new(cost(DVec2::new(1.0, 0.0)) - base, cost(DVec2::new(0.0, 1.0)) - base) / h;
+    let len = libm::sqrt(g.x * g.x + g.y * g.y);
+    if len.is_finite() && len > 1e-12 {
+        -g / len
+    } else {
+        DVec2::ZERO
     }
-    let d = (vlo - vp).max(0.0).max(vp - vhi);
+}
+
+/// The cheapest path's plan: where across the bands it ends in the region (`uq`), and the lane it
+/// runs along first on a detour beyond both ends.
+#[derive(Clone, Copy, Debug)]
+struct PathPlan {
+    lane: Option<f64>,
+    uq: f64,
+}
+
+impl PathPlan {
+    /// The plan's least cost (the integral of `mu_bar`) from `fp`, for [`least_mu_descent`].
+    fn cost(&self, floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect) -> f64 {
+        let Some(frame) = PathFrame::of(floor, room, fp, region) else { return f64::INFINITY };
+        let mut legs = Legs::default();
+        match self.lane {
+            None => frame.medium.push_path(&mut legs, frame.up, self.uq),
+            Some(lane) => {
+                frame.medium.push_path(&mut legs, frame.up, lane);
+                frame.medium.push_path(&mut legs, lane, self.uq);
+            }
+        }
+        legs.cost(frame.d)
+    }
+}
+
+/// A footprint's place against the bands and the region, in (u, v): u across the band line, v
+/// along it.
+struct PathFrame {
+    medium: Medium,
+    up: f64,
+    d: f64,
+    ulo: f64,
+    uhi: f64,
+}
+
+impl PathFrame {
+    /// `None` if the region holds no place for the box centre.
+    fn of(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect) -> Option<PathFrame> {
+        let medium = Medium::of(floor, room, fp);
+        let (n, _) = floor.line();
+        let t = DVec2::new(n.y, n.x);
+        let p = fp.centre;
+        let (up, vp) = (medium.u(p), t.dot(p));
+        // The region in (u, v), clipped to where the box centre fits in the room.
+        let (region_u, region_v, room_v) = if floor.split_x.is_some() {
+            ((region.x_min, region.x_max), (region.y_min, region.y_max), (room.y_min, room.y_max))
+        } else {
+            ((region.y_min, region.y_max), (region.x_min, region.x_max), (room.x_min, room.x_max))
+        };
+        let off = floor.line().1;
+        let ulo = (region_u.0 - off).max(medium.lo);
+        let uhi = (region_u.1 - off).min(medium.hi);
+        let ext_t = footprint_extent(fp, t);
+        let vlo = region_v.0.max(room_v.0 + ext_t);
+        let vhi = region_v.1.min(room_v.1 - ext_t);
+        if ulo > uhi || vlo > vhi {
+            return None;
+        }
+        let d = (vlo - vp).max(0.0).max(vp - vhi);
+        Some(PathFrame { medium, up, d, ulo, uhi })
+    }
+}
+
+/// [`least_mu_length`] and the plan of the path that gives it.
+fn least_mu_path(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect) -> (f64, Option<PathPlan>) {
+    let Some(PathFrame { medium, up, d, ulo, uhi }) = PathFrame::of(floor, room, fp, region) else {
+        return (f64::INFINITY, None);
+    };
     let clamp_q = |u: f64| u.clamp(ulo, uhi);
     let lanes = [-medium.e, medium.e, medium.lo, medium.hi].map(|u| u.clamp(medium.lo, medium.hi));
     let monotone = |uq: f64| {
@@ -129,9 +201,13 @@ pub fn least_mu_length(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect
     // mu_bar (golden section, the cost being unimodal between them).
     let mut cuts = [ulo, clamp_q(up), clamp_q(-medium.e), clamp_q(medium.e), uhi];
     cuts.sort_by(f64::total_cmp);
-    let mut best = f64::INFINITY;
+    let (mut best, mut plan) = (f64::INFINITY, None);
     for w in cuts.windows(2) {
-        best = best.min(golden_min(&monotone, w[0], w[1]));
+        let (cost, uq) = golden_min(&monotone, w[0], w[1]);
+        if cost < best || plan.is_none() {
+            plan = Some(PathPlan { lane: None, uq });
+        }
+        best = best.min(cost);
     }
     // Detours to a lane beyond both ends (a cheaper band on the far side), then into the region.
     for lane in lanes {
@@ -141,10 +217,14 @@ pub fn least_mu_length(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect
             let mut legs = Legs::default();
             medium.push_path(&mut legs, up, lane);
             medium.push_path(&mut legs, lane, uq);
-            best = best.min(legs.cost(d));
+            let cost = legs.cost(d);
+            if cost < best {
+                plan = Some(PathPlan { lane: Some(lane), uq });
+            }
+            best = best.min(cost);
         }
     }
-    best
+    (best, plan)
 }
 
 /// The pushing energy (J) of box 0 pushed in a straight line, in pure translation, to the goal
@@ -190,11 +270,13 @@ pub fn slippery_band_reaches_goal(cfg: &TaskConfig, fp: &Footprint) -> bool {
 }
 
 /// The least of `f` over [a, b], by golden-section search (for `f` unimodal there), the ends
-/// included.
-fn golden_min(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    let mut best = f(a).min(f(b));
+/// included, and where it is.
+fn golden_min(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
+    let (fa, fb) = (f(a), f(b));
+    let mut at = if fb < fa { b } else { a };
+    let mut best = fa.min(fb);
     if b - a <= 1e-12 {
-        return best;
+        return (best, at);
     }
     const R: f64 = 0.618_033_988_749_895;
     let (mut lo, mut hi) = (a, b);
@@ -213,8 +295,13 @@ fn golden_min(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
             f2 = f(x2);
         }
     }
-    best = best.min(f1).min(f2);
-    best
+    for (x, fx) in [(x1, f1), (x2, f2)] {
+        if fx < best {
+            at = x;
+        }
+        best = best.min(fx);
+    }
+    (best, at)
 }
 
 /// The half-extent of a footprint along a unit direction.
@@ -601,5 +688,60 @@ mod tests {
         // A region the box cannot enter (a strip along a wall thinner than the box).
         let thin = Rect { x_min: 3.5, x_max: 3.533, y_min: -1.0, y_max: 1.0 };
         assert_eq!(least_mu_length(&floor, &ROOM, &fp, &thin), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_descent_is_minus_the_gradient_of_the_least_cost() {
+        // On drawn floors and starts, the plan's forward differences (one path each) agree with
+        // central differences of the whole search, wherever the least cost is smooth there (its
+        // two one-sided slopes agree: not on a tie between two plans).
+        let mut rng = crate::math::SeededRng::seed_from_u64(23);
+        let r = |rng: &mut crate::math::SeededRng, lo: f64, hi: f64| lo + (hi - lo) * crate::math::uniform(rng);
+        let (mut checked, mut detours) = (0, 0);
+        for case in 0..200 {
+            let split = r(&mut rng, -1.5, 1.5);
+            let floor = Floor {
+                mu_below: r(&mut rng, 0.05, 1.0),
+                mu_above: r(&mut rng, 0.05, 1.0),
+                split_y: split,
+                split_x: if case % 2 == 0 { Some(split) } else { None },
+            };
+            let fp = Footprint {
+                centre: DVec2::new(r(&mut rng, -2.8, 2.8), r(&mut rng, -2.2, 2.1)),
+                angle: r(&mut rng, -1.5, 1.5),
+                half_x: 0.22645,
+                half_y: 0.22645,
+            };
+            let (cx, cy) = (r(&mut rng, -2.5, 2.6), r(&mut rng, -2.0, 1.9));
+            let region = Rect { x_min: cx - 0.5, x_max: cx + 0.5, y_min: cy - 0.4, y_max: cy + 0.4 };
+            let f = |d: DVec2| least_mu_length(&floor, &ROOM, &Footprint { centre: fp.centre + d, ..fp }, &region);
+            let descent = least_mu_descent(&floor, &ROOM, &fp, &region, 1e-3);
+            if region.contains(fp.centre) {
+                assert_eq!(descent, DVec2::ZERO);
+                continue;
+            }
+            let h = 1e-5;
+            let one_sided = |e: DVec2| ((f(e * h) - f(DVec2::ZERO)) / h, (f(DVec2::ZERO) - f(-e * h)) / h);
+            let (xs, ys) = (one_sided(DVec2::X), one_sided(DVec2::Y));
+            let smooth = |(a, b): (f64, f64)| (a - b).abs() < 1e-3 * (a.abs() + b.abs() + 1e-3);
+            if !(smooth(xs) && smooth(ys)) {
+                continue;
+            }
+            let g = DVec2::new(0.5 * (xs.0 + xs.1), 0.5 * (ys.0 + ys.1));
+            let want = -g / g.length();
+            assert!((descent.length() - 1.0).abs() < 1e-9, "case {case}: {descent:?}");
+            assert!(
+                descent.dot(want) > 0.9999,
+                "case {case}: {descent:?} against {want:?}: {floor:?} {fp:?} {region:?}"
+            );
+            checked += 1;
+            // A detour: the way that costs least is more than 10 degrees off the way to the region.
+            let near = DVec2::new(fp.centre.x.clamp(region.x_min, region.x_max), fp.centre.y.clamp(region.y_min, region.y_max));
+            if descent.dot((near - fp.centre).normalize()) < 0.985 {
+                detours += 1;
+            }
+        }
+        eprintln!("{checked} starts checked, {detours} of them detours");
+        assert!(checked >= 150 && detours >= 10, "{checked} checked, {detours} detours");
     }
 }

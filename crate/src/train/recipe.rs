@@ -475,18 +475,23 @@ impl Recipe {
         Trainer::new(envs, ppo, self.seed)
     }
 
-    /// A trainer of this recipe that starts from `start`'s policy (fine-tuning), which must observe
-    /// what this recipe's task gives (the same observation names) and have its architecture.
+    /// A trainer of this recipe that starts from `start`'s policy (fine-tuning), which must have
+    /// its architecture and observe what this recipe's task gives, or a part of it (the scene
+    /// observation for `scene-descent`: the inputs it lacks start at zero weight,
+    /// [`crate::rl::Policy::widened`]).
     pub fn trainer_from(&self, start: &PolicyFile) -> Result<Trainer<Env>, Error> {
         let mut trainer = self.trainer()?;
         let names = trainer.envs().next().map(|e| e.observation_names()).unwrap_or_default();
-        if start.observation != names {
+        if start.observation == names {
+            trainer.start_from(&start.policy)?;
+        } else if start.observation.iter().all(|n| names.contains(n)) {
+            trainer.start_from(&start.policy.widened(&start.observation, &names)?)?;
+        } else {
             return Err(Error::invalid(
                 "from",
                 "the policy observes other things than this training's task gives (train with its observation frame and task)",
             ));
         }
-        trainer.start_from(&start.policy)?;
         Ok(trainer)
     }
 
