@@ -109,6 +109,37 @@ fn a_budget_ends_the_episode_that_spends_more() {
         .contains("budget.joules"));
 }
 
+#[test]
+fn a_steps_energy_shaping_stays_bounded_where_the_least_energy_is_nearly_zero() {
+    // The box starts 1 mm short of the goal region: its least energy is a fraction of a joule, and
+    // a push that takes it back costs many times that. The step's energy shaping is bounded by
+    // the over-budget reward; it was w * waste / E*, -8e6 in one measured training step.
+    let mut cfg = TaskConfig::friction();
+    let pushwork::task::Goal::Region { region } = cfg.goal else { panic!("a region") };
+    cfg.observation = ObservationFrame::Scene;
+    cfg.energy_shaping = 10.0;
+    cfg.budget = BudgetRule::Factor { factor: 1.3 };
+    let half = 0.5 * cfg.boxes[0].size_x;
+    let y = region.y_min + 0.5;
+    cfg.boxes[0].start = Pose { x: region.x_min - 0.001, y, angle: 0.0 };
+    // The robot inside the region, facing the box: driving forward pushes it away.
+    cfg.robot_start = Pose { x: region.x_min + half + 0.3, y, angle: std::f64::consts::PI };
+    let mut env = Env::new(cfg, CostVariant::None).unwrap();
+    env.reset(0).unwrap();
+    let least = env.least_energy();
+    assert!(least > 0.0 && least < 0.1, "least energy {least} J");
+    let mut worst = 0.0f64;
+    for _ in 0..40 {
+        let step = env.step(0).unwrap();
+        worst = worst.min(step.info.shaping);
+        if step.terminated || step.truncated {
+            break;
+        }
+    }
+    assert!(worst < -1.0, "the push was charged: {worst}");
+    assert!(worst >= -100.0 - 10.0, "a step's shaping of {worst}");
+}
+
 fn scene_env(task: &str, budget: BudgetRule) -> Env {
     let mut cfg = TaskConfig::named(task).unwrap();
     cfg.observation = ObservationFrame::Scene;

@@ -596,7 +596,11 @@ impl Env {
         if let (Some(b), true) = (self.budget, self.cfg.energy_shaping > 0.0 && self.least > 1e-9) {
             let w = self.cfg.energy_shaping / (b / self.least - 0.9).max(0.1);
             let waste = m.energy.pushing + self.to_go.min(1e6) - to_go_before.min(1e6);
-            shaping -= w * waste / self.least;
+            // Bounded by the over-budget reward: where the least energy is tiny (a box at the
+            // region's edge) the waste over it is not, and one step's -8e6 (measured in a
+            // training) swamped PPO's reward scale for the rest of the run.
+            let bound = self.cfg.over_budget_reward.abs();
+            shaping -= (w * waste / self.least).clamp(-bound, bound);
         }
         let collided_out = self.collisions > self.cfg.max_collisions;
         let terminated = success || collided_out || over_budget;

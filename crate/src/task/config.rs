@@ -304,7 +304,8 @@ pub struct TaskConfig {
     /// charged `w (E + Phi' - Phi) / E*`, the energy it spends beyond the least energy still needed
     /// (Phi, [`crate::task::to_go::energy_to_go`]) in units of the scene's least energy E* at the
     /// start, with `w = w0 / (B / E* - 0.9)`, dearer as the budget tightens. Over an episode that
-    /// succeeds it sums to `w (E - E*) / E*`, the energy wasted.
+    /// succeeds it sums to `w (E - E*) / E*`, the energy wasted. A step's charge is bounded by the
+    /// size of `over_budget_reward` (a scene whose least energy is nearly zero made it unbounded).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub energy_shaping: f64,
     /// The reward of the step that takes the episode over its budget (default: -100).
