@@ -16,7 +16,9 @@ use crate::sim::Action;
 use crate::sim::{Footprint, Pose};
 use crate::sim::{Scene, World, MAX_BOXES};
 use crate::task::BudgetRule;
-use crate::task::{box_energy_to_go, distance_to_go, distance_to_work, energy_to_go, least_mu_descent};
+use crate::task::{
+    box_energy_to_go, distance_to_go, distance_to_work, energy_to_go, region_to_go_and_descent,
+};
 use crate::task::{footprint_travel, pushing_energy, CostVariant, Normaliser, StepEnergy};
 use crate::task::{Goal, Layout, ObservationFrame, RewardRule, TaskConfig};
 
@@ -292,13 +294,29 @@ impl Env {
     /// Recomputes the least energies still needed from where the boxes are.
     fn update_to_go(&mut self) {
         let Some(w) = &self.world else { return };
-        (self.to_go, self.box_to_go) = scene_to_go(&self.cfg, w);
         self.to_go_stale = false;
-        if self.cfg.observation == ObservationFrame::SceneDescent {
-            let (fps, n) = footprints(w);
-            for i in 0..n {
-                self.box_descent[i] = box_descent(&self.cfg, &fps[..n], i, self.box_to_go[i]);
+        if self.cfg.observation != ObservationFrame::SceneDescent {
+            (self.to_go, self.box_to_go) = scene_to_go(&self.cfg, w);
+            return;
+        }
+        let (fps, n) = footprints(w);
+        if let (Goal::Region { region }, true) = (self.cfg.goal, n > 0) {
+            // Box 0's energy to go and its descent from one search (as `scene_to_go` and
+            // `box_descent` give them, which search twice).
+            let (e, descent) = region_to_go_and_descent(&self.cfg, &fps[0], &region, DESCENT_STEP);
+            self.to_go = e;
+            self.box_to_go = [f64::NAN; MAX_BOXES];
+            self.box_to_go[0] = e;
+            self.box_descent[0] = descent;
+            for i in 1..n {
+                self.box_to_go[i] = f64::INFINITY;
+                self.box_descent[i] = DVec2::ZERO;
             }
+            return;
+        }
+        (self.to_go, self.box_to_go) = scene_to_go(&self.cfg, w);
+        for i in 0..n {
+            self.box_descent[i] = box_descent(&self.cfg, &fps[..n], i, self.box_to_go[i]);
         }
     }
 
@@ -764,7 +782,8 @@ pub fn observation_size(cfg: &TaskConfig) -> usize {
     match cfg.observation {
         ObservationFrame::World | ObservationFrame::Robot => 4 * (1 + n),
         ObservationFrame::Scene | ObservationFrame::SceneDescent => {
-            let descent = if cfg.observation == ObservationFrame::SceneDescent { DESCENT_PART.len() } else { 0 };
+            let descent =
+                if cfg.observation == ObservationFrame::SceneDescent { DESCENT_PART.len() } else { 0 };
             match cfg.goal {
                 Goal::Region { .. } => {
                     ROBOT_PART.len()
@@ -832,15 +851,12 @@ fn scene_to_go(cfg: &TaskConfig, world: &World) -> (f64, [f64; MAX_BOXES]) {
 }
 
 /// The unit vector (world frame) of steepest descent of box `i`'s least energy still needed,
-/// `to_go` (J) from where the boxes are, zero where it needs none: for a goal region
-/// [`least_mu_descent`]; for a circle (the box pushed straight out) minus the gradient by forward
-/// differences of [`DESCENT_STEP`].
+/// `to_go` (J) from where the boxes are, zero where it needs none, for a circle (the box pushed
+/// straight out): minus the gradient by forward differences of [`DESCENT_STEP`]. (A goal
+/// region's is [`region_to_go_and_descent`]'s.)
 fn box_descent(cfg: &TaskConfig, fps: &[Footprint], i: usize, to_go: f64) -> DVec2 {
     if !(to_go.is_finite() && to_go > 0.0) {
         return DVec2::ZERO;
-    }
-    if let Goal::Region { region } = cfg.goal {
-        return least_mu_descent(&cfg.floor, &cfg.room, &fps[i], &region, DESCENT_STEP);
     }
     let mut moved = [Footprint { centre: DVec2::ZERO, angle: 0.0, half_x: 0.0, half_y: 0.0 }; MAX_BOXES];
     moved[..fps.len()].copy_from_slice(fps);

@@ -68,7 +68,10 @@ impl Policy {
             ));
         }
         if let Some(missing) = from.iter().find(|f| !to.contains(f)) {
-            return Err(Error::invalid("from", format!("the new observation lacks the policy's input {missing}")));
+            return Err(Error::invalid(
+                "from",
+                format!("the new observation lacks the policy's input {missing}"),
+            ));
         }
         let source: Vec<Option<usize>> = to.iter().map(|t| from.iter().position(|f| f == t)).collect();
         let widen = |net: &Mlp| {

@@ -25,5 +25,5 @@ pub use self::edits::Edits;
 pub use self::scenes::{named_scene, scene_names, PUSHABLE_SHARE};
 pub use self::to_go::{
     box_energy_to_go, distance_to_go, distance_to_work, energy_to_go, least_mu_descent, least_mu_length,
-    slippery_band_reaches_goal, straight_energy,
+    region_to_go_and_descent, slippery_band_reaches_goal, straight_energy,
 };

@@ -107,8 +107,30 @@ pub fn least_mu_length(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect
 /// plans, whose gradient is the best plan's (the envelope theorem): one path's cost per difference
 /// instead of a search. Zero in the region, or where no place in it fits or the gradient vanishes.
 pub fn least_mu_descent(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect, h: f64) -> DVec2 {
+    least_mu_length_and_descent(floor, room, fp, region, h).1
+}
+
+/// A goal region's [`energy_to_go`] (box 0's, J, from `fp`, box 0's footprint) and box 0's
+/// [`least_mu_descent`], from one search for the cheapest path: the scene-descent observation
+/// needs both after every step that moves the box, and the search is most of their cost.
+pub fn region_to_go_and_descent(cfg: &TaskConfig, fp: &Footprint, region: &Rect, h: f64) -> (f64, DVec2) {
+    if region.contains(fp.centre) {
+        return (0.0, DVec2::ZERO);
+    }
+    let (length, descent) = least_mu_length_and_descent(&cfg.floor, &cfg.room, fp, region, h);
+    (cfg.boxes[0].mass * GRAVITY * length, descent)
+}
+
+/// [`least_mu_length`] and [`least_mu_descent`] from one search for the cheapest path.
+fn least_mu_length_and_descent(
+    floor: &Floor,
+    room: &Rect,
+    fp: &Footprint,
+    region: &Rect,
+    h: f64,
+) -> (f64, DVec2) {
     let (best, plan) = least_mu_path(floor, room, fp, region);
-    let Some(plan) = plan.filter(|_| best.is_finite() && best > 0.0) else { return DVec2::ZERO };
+    let Some(plan) = plan.filter(|_| best.is_finite() && best > 0.0) else { return (best, DVec2::ZERO) };
     let cost = |d: DVec2| {
         let moved = Footprint { centre: fp.centre + d * h, ..*fp };
         plan.cost(floor, room, &moved, region)
@@ -116,11 +138,7 @@ pub fn least_mu_descent(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rec
     let base = cost(DVec2::ZERO);
     let g = DVec2::new(cost(DVec2::new(1.0, 0.0)) - base, cost(DVec2::new(0.0, 1.0)) - base) / h;
     let len = libm::sqrt(g.x * g.x + g.y * g.y);
-    if len.is_finite() && len > 1e-12 {
-        -g / len
-    } else {
-        DVec2::ZERO
-    }
+    (best, if len.is_finite() && len > 1e-12 { -g / len } else { DVec2::ZERO })
 }
 
 /// The cheapest path's plan: where across the bands it ends in the region (`uq`), and the lane it
@@ -696,7 +714,8 @@ mod tests {
         // central differences of the whole search, wherever the least cost is smooth there (its
         // two one-sided slopes agree: not on a tie between two plans).
         let mut rng = crate::math::SeededRng::seed_from_u64(23);
-        let r = |rng: &mut crate::math::SeededRng, lo: f64, hi: f64| lo + (hi - lo) * crate::math::uniform(rng);
+        let r =
+            |rng: &mut crate::math::SeededRng, lo: f64, hi: f64| lo + (hi - lo) * crate::math::uniform(rng);
         let (mut checked, mut detours) = (0, 0);
         for case in 0..200 {
             let split = r(&mut rng, -1.5, 1.5);
@@ -714,7 +733,9 @@ mod tests {
             };
             let (cx, cy) = (r(&mut rng, -2.5, 2.6), r(&mut rng, -2.0, 1.9));
             let region = Rect { x_min: cx - 0.5, x_max: cx + 0.5, y_min: cy - 0.4, y_max: cy + 0.4 };
-            let f = |d: DVec2| least_mu_length(&floor, &ROOM, &Footprint { centre: fp.centre + d, ..fp }, &region);
+            let f = |d: DVec2| {
+                least_mu_length(&floor, &ROOM, &Footprint { centre: fp.centre + d, ..fp }, &region)
+            };
             let descent = least_mu_descent(&floor, &ROOM, &fp, &region, 1e-3);
             if region.contains(fp.centre) {
                 assert_eq!(descent, DVec2::ZERO);
@@ -736,7 +757,10 @@ mod tests {
             );
             checked += 1;
             // A detour: the way that costs least is more than 10 degrees off the way to the region.
-            let near = DVec2::new(fp.centre.x.clamp(region.x_min, region.x_max), fp.centre.y.clamp(region.y_min, region.y_max));
+            let near = DVec2::new(
+                fp.centre.x.clamp(region.x_min, region.x_max),
+                fp.centre.y.clamp(region.y_min, region.y_max),
+            );
             if descent.dot((near - fp.centre).normalize()) < 0.985 {
                 detours += 1;
             }
