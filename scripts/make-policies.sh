@@ -27,11 +27,14 @@ declare -A args=(
   # The physics-aware policies (docs/training.md): any scene of the task's distribution, the
   # floor, the masses, the goal and the episode's energy budget observed; the budget is drawn per
   # episode (none in 30%, else 1.1 to 2.5 or 3 times the scene's least energy) after the first
-  # quarter or 30% of training. mass-aware: about 45 minutes on one core. friction-aware: three
-  # runs, each fine-tuning the one before (--from), about 3.5 hours on one core: the base over drawn
-  # scenes (stage 1, 24M steps, below the table), then 30% of the scenes the paper's own (stage 2,
-  # 10M, its own floor and box), then 30% the paper's layout with drawn floors and masses (8M).
-  [friction-aware]="--task friction --cost none --seed 3 --steps 8000000 --shaping 10 --start-noise 0 --observation scene --scenes random --budget-rule drawn:0.3:1.1-2.5 --approach-shaping 2 --behind-share 0.3 --named-share 0.3 --named-noise 0.3 --energy-shaping 10 --from target/policy-stages/friction-aware-2.json --lr 0.0001 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
+  # quarter or 30% of training. mass-aware: about 45 minutes on one core. friction-aware: four
+  # runs, each fine-tuning the one before (--from): the base over drawn scenes (stage 1, 24M steps,
+  # below the table), then 30% of the scenes the paper's own (stage 2, 10M, its own floor and box),
+  # then 30% the paper's layout with drawn floors and masses (stage 3, 8M), then (8M) the
+  # scene-descent observation (each box's cheapest way, docs/training.md) with 30% of the draws
+  # scenes where a detour along the slippery band pays. About 36 minutes on both cores for the
+  # first three, 37 on one core for the last.
+  [friction-aware]="--task friction --cost none --seed 4 --steps 8000000 --shaping 10 --start-noise 0 --observation scene-descent --scenes random --budget-rule drawn:0.3:1.1-2.5 --approach-shaping 2 --behind-share 0.3 --named-share 0.3 --named-noise 0.3 --detour-share 0.3 --detour-gain 1.3 --energy-shaping 10 --from target/policy-stages/friction-aware-3.json --lr 0.0001 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
   [mass-aware]="--task mass --cost none --seed 1 --steps 14000000 --shaping 30 --start-noise 0 --observation scene --scenes random --budget-rule drawn:0.3:1.1-3 --approach-shaping 5 --behind-share 0.3 --budget-after 0.3 --energy-shaping 10 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
 )
 
@@ -40,6 +43,7 @@ stages=target/policy-stages
 friction_aware_stages=(
   "--task friction --cost none --seed 1 --steps 24000000 --shaping 10 --start-noise 0 --observation scene --scenes random --budget-rule drawn:0.3:1.1-2.5 --approach-shaping 2 --behind-share 0.3 --budget-after 0.25 --energy-shaping 10 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
   "--task friction --cost none --seed 2 --steps 10000000 --shaping 10 --start-noise 0 --observation scene --scenes random --budget-rule drawn:0.3:1.1-2.5 --approach-shaping 2 --behind-share 0.3 --named-share 0.3 --named-noise 0.3 --named-physics own --energy-shaping 10 --from $stages/friction-aware-1.json --lr 0.0001 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
+  "--task friction --cost none --seed 3 --steps 8000000 --shaping 10 --start-noise 0 --observation scene --scenes random --budget-rule drawn:0.3:1.1-2.5 --approach-shaping 2 --behind-share 0.3 --named-share 0.3 --named-noise 0.3 --energy-shaping 10 --from $stages/friction-aware-2.json --lr 0.0001 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
 )
 
 names=("$@")

@@ -118,26 +118,30 @@ test('the page loads without errors, with Play and both panes above the fold at 
   await page.close();
 });
 
-test('the default friction side-by-side: the physics-aware policy follows the bands when they are swapped, where the one-scene policy replays its habit', async () => {
+test('the default friction side-by-side: one physics-aware policy at a budget and without one; the budget keeps its box off the rough band when the bands are swapped, and the one-scene policy replays its habit', async () => {
   const page = await open();
   const labels = await page.$$eval('#policy-a, #policy-b', (ss) => ss.map((s) => s.selectedOptions[0].textContent));
-  assert.match(labels[0], /physics-aware/);
-  assert.match(labels[1], /no physical cost/);
+  assert.ok(labels.every((l) => /physics-aware/.test(l)), labels.join(' | '));
   assert.match(await page.textContent('#budget-value-a'), /2\u00d7 least = \d+ J/);
+  assert.match(await page.textContent('#budget-value-b'), /^none \(least: \d+ J\)/);
   let f = await fan(page);
-  assert.ok(f.a.success >= 0.7, `the physics-aware policy succeeds in ${f.a.success} of the sampled episodes`);
+  assert.ok(f.a.success >= 0.7 && f.b.success >= 0.8, `success A ${f.a.success}, B ${f.b.success}`);
   await page.fill('#mu-below', '0.8');
   await page.fill('#mu-above', '0.2');
   await page.click('#apply');
   assert.equal(await errorText(page), '');
   f = await fan(page);
   assert.ok(f.a.success >= 0.8 && f.b.success >= 0.8, `bands swapped: success A ${f.a.success}, B ${f.b.success}`);
-  assert.ok(f.a.energy <= 0.7 * f.b.energy, `bands swapped: A ${f.a.energy.toFixed(1)} J, B ${f.b.energy.toFixed(1)} J`);
-  // The same threshold as crate/tests/shipped.rs's ROUGH_RATIO (measured 2.5x over 30 episodes).
+  // The thresholds of crate/tests/shipped.rs (measured 0.75x to 0.79x, and 1.65x to 1.76x).
+  assert.ok(f.a.energy <= 0.85 * f.b.energy, `bands swapped: A ${f.a.energy.toFixed(1)} J, B ${f.b.energy.toFixed(1)} J`);
   assert.ok(f.b.rough >= 1.5 * f.a.rough, `bands swapped, rough-band path: A ${f.a.rough.toFixed(2)} m, B ${f.b.rough.toFixed(2)} m`);
-  // The paper's variant is one click away.
-  const options = await page.$$eval('#policy-a option', (os) => os.map((o) => o.textContent));
+  // The paper's one-scene policy is one click away, and replays its habit across the rough band.
+  const options = await page.$$eval('#policy-b option', (os) => os.map((o) => o.textContent));
   assert.ok(options.some((o) => /paper/.test(o)), options.join(' | '));
+  await page.selectOption('#policy-b', 'friction-none');
+  f = await fan(page);
+  assert.ok(f.a.energy <= 0.7 * f.b.energy, `bands swapped: A ${f.a.energy.toFixed(1)} J, friction-none ${f.b.energy.toFixed(1)} J`);
+  assert.ok(f.b.rough >= 1.5 * f.a.rough, `bands swapped, rough-band path: A ${f.a.rough.toFixed(2)} m, friction-none ${f.b.rough.toFixed(2)} m`);
   await playToEnd(page);
   assert.match(await page.textContent('#status-a'), /Success/);
   await shot(page, 'desktop-friction-swapped.png');
@@ -302,7 +306,7 @@ test('training spread over 1, 2 and 4 workers gives the same policy, byte for by
   await page.close();
 });
 
-test('the default in-tab training fine-tunes the left policy to the scene on screen at 1.3x: it succeeds and spends visibly less than the no-cost pane', async () => {
+test('the default in-tab training fine-tunes the left policy to the scene on screen at 1.3x: it succeeds and spends visibly less than the pane without a budget', async () => {
   const page = await open();
   // The defaults, untouched: fine-tune the physics-aware policy, at 1.3 times the least energy.
   assert.equal(await page.$eval('#train-cost', (e) => e.value), 'fine-tune');
@@ -321,13 +325,13 @@ test('the default in-tab training fine-tunes the left policy to the scene on scr
   assert.match(await page.$eval('#policy-a option:checked', (o) => o.textContent), /fine-tuned to one scene \(mu 0\.2 below, 0\.8 above, 10 kg\) at 1\.3\u00d7/);
   assert.match(await page.textContent('#budget-value-a'), /1\.3\u00d7 least = \d+ J/);
   // Both panes over 100 greedy episodes of the scene on screen (its start noise), in the lab's
-  // evaluation worker: the fine-tuned robot keeps its budget, the no-cost one overspends it.
+  // evaluation worker: the fine-tuned robot keeps its budget, the one without a budget overspends it.
   const [a, b] = await lab(page, () => window.pushworkLab.evaluation.evaluator.evaluate(100).then((r) => r.reports));
   const budget = await lab(page, () => window.pushworkLab.lab.panes[0].env.budget());
   assert.ok(a.successRate >= 0.9, `fine-tuned: success ${a.successRate}`);
   assert.ok(a.withinBudget >= 0.9, `fine-tuned: within its ${budget} J in ${a.withinBudget}`);
-  assert.ok(b.successRate >= 0.9 && b.meanEnergy > budget, `no cost: success ${b.successRate}, ${b.meanEnergy} J against the ${budget} J budget`);
-  assert.ok(a.meanEnergy <= 0.9 * b.meanEnergy, `fine-tuned ${a.meanEnergy} J against no cost ${b.meanEnergy} J`);
+  assert.ok(b.successRate >= 0.9 && b.meanEnergy > budget, `no budget: success ${b.successRate}, ${b.meanEnergy} J against the ${budget} J budget`);
+  assert.ok(a.meanEnergy <= 0.9 * b.meanEnergy, `fine-tuned ${a.meanEnergy} J against no budget ${b.meanEnergy} J`);
   // Another policy on the left: the panel's words about the panes say they are of before.
   await page.selectOption('#policy-a', 'friction-none');
   assert.match(await page.textContent('#train-status'), /^Before the last change of scene, policy or budget: Done in/);

@@ -11,9 +11,7 @@ use std::collections::BTreeMap;
 
 use pushwork::eval::{evaluate, EvalOptions, EvalReport, EvalScenes};
 use pushwork::io::PolicyFile;
-use pushwork::task::{
-    named_scene, scene_names, BudgetRule, Edits, ObservationFrame, SceneDistribution, TaskConfig,
-};
+use pushwork::task::{named_scene, scene_names, BudgetRule, Edits, SceneDistribution, TaskConfig};
 
 fn root() -> String {
     format!("{}/..", env!("CARGO_MANIFEST_DIR"))
@@ -89,7 +87,7 @@ fn every_shipped_policy_is_made_by_the_script_and_listed_in_the_index() {
             let f = load(id);
             // A physics-aware policy (the scene observation) is also listed in the tasks whose
             // scenes are in its task's distribution (mass-near's in mass's).
-            let aware = f.task_config.as_ref().is_some_and(|t| t.observation == ObservationFrame::Scene);
+            let aware = f.task_config.as_ref().is_some_and(|t| t.observation.sees_scene());
             if aware && &f.task != task {
                 let own = SceneDistribution::for_task(&TaskConfig::named(&f.task).unwrap());
                 for name in scene_names().iter().filter(|n| n.starts_with(&format!("{task}-")) || *n == task)
@@ -269,9 +267,9 @@ fn the_physics_aware_mass_policy_spends_less_under_a_budget_and_keeps_it() {
 fn the_physics_aware_friction_policy_plays_drawn_scenes_and_spends_less_at_a_budget() {
     let f = load("friction-aware");
     // Drawn scenes (any box place and angle, any band line, either band rough, mu 0.05 to 1):
-    // measured over 200 scenes from scene seed 1000, success 0.99 without a budget (174.7 J) and
-    // 0.94 at twice the least energy (163.8 J, 1.30x the least, within the budget in 0.98); over
-    // 60 scenes from seeds 7373, 4242 and 9090: 0.97 to 1.00 and 0.90 to 0.97 (within 0.93 to 0.98).
+    // measured over 200 scenes from scene seed 1000, success 0.93 without a budget (171.8 J) and
+    // 0.94 at twice the least energy (163.1 J, 1.30x the least, within the budget in 0.99); over
+    // 60 scenes from seeds 7373, 4242 and 9090: 0.95 to 0.98 and 0.90 to 0.98 (within 0.95 to 1.00).
     let free = aware(&f, EvalScenes::Random { seed: 7373 }, "none", 60, 11, Edits::default());
     let held = aware(&f, EvalScenes::Random { seed: 7373 }, "2x", 60, 11, Edits::default());
     assert!(free.success_rate >= 0.9, "drawn scenes: success {}", free.success_rate);
@@ -286,35 +284,51 @@ fn the_physics_aware_friction_policy_plays_drawn_scenes_and_spends_less_at_a_bud
     );
 }
 
-/// With the bands swapped, the one-scene policy's box crosses at least this many times the rough
-/// band the physics-aware policy's crosses (measured 2.5x and 2.7x over 30 episodes from seeds 999
-/// and 2718; the lab's fan, fewer episodes, asserts the same in tests/e2e.test.mjs).
+/// With the bands swapped, the box of the policy without a budget (or of the one-scene policy)
+/// crosses at least this many times the rough band the budget's box crosses (measured 1.65x to
+/// 1.76x for friction-aware without a budget and 2.5x to 2.7x for friction-none, over 30
+/// episodes from seeds 999, 2718 and 4040; the lab's fan, fewer episodes, asserts the same in
+/// tests/e2e.test.mjs).
 const ROUGH_RATIO: f64 = 1.5;
 
 #[test]
-fn the_friction_default_pair_the_physics_aware_policy_keeps_its_budget_and_follows_the_floor() {
-    // The lab's friction default: friction-aware at twice the least energy beside friction-none,
-    // on evaluation seeds no other test uses. Measured over 30 episodes from seed 999: in the
-    // paper's scene success 0.90, within 0.93 (146.4 J, the specialist 124.3 J); bands swapped 1.00
-    // and within 1.00 at 119.5 J, where friction-none spends 221.8 J, its box 2.22 m on the rough
-    // band against 0.89 m (2.5x; 2.7x from seed 2718, this test's).
+fn the_friction_default_pair_the_budget_pane_keeps_its_budget_spends_less_and_follows_the_floor() {
+    // The lab's friction default: friction-aware at twice the least energy beside friction-aware
+    // without a budget, on evaluation seeds no other test uses. Measured over 30 episodes from
+    // seeds 999, 2718 and 4040: in the paper's scene success 0.87 to 0.93, within 0.97, spending
+    // 0.93x to 0.96x the energy without a budget (119.0 J against 128.7 J from seed 2718); bands
+    // swapped 1.00 and within 1.00, 0.75x to 0.79x (123.7 J against 164.6 J), the rough-band path
+    // above. The paper's one-scene friction-none, one click away, replays its habit there: 221.8
+    // J from seed 999, its box 2.22 m on the rough band.
     let (f, none) = (load("friction-aware"), load("friction-none"));
     let swapped = Edits { mu_below: Some(0.8), mu_above: Some(0.2), ..Edits::default() };
     let paper = aware(&f, named("friction"), "2x", 30, 2718, Edits::default());
+    let free = aware(&f, named("friction"), "none", 30, 2718, Edits::default());
     assert!(paper.success_rate >= 0.8, "paper's scene at 2x: success {}", paper.success_rate);
     assert!(paper.within_budget >= 0.85, "paper's scene at 2x: within budget {}", paper.within_budget);
+    assert!(free.success_rate >= 0.9, "paper's scene without a budget: success {}", free.success_rate);
+    assert!(
+        paper.mean_energy <= 0.98 * free.mean_energy,
+        "paper's scene: {} J at 2x against {} J without a budget",
+        paper.mean_energy,
+        free.mean_energy
+    );
     let held = aware(&f, named("friction"), "2x", 30, 2718, swapped.clone());
+    let loose = aware(&f, named("friction"), "none", 30, 2718, swapped.clone());
     let habit = run_with(&none, 30, 2718, swapped);
     assert!(held.success_rate >= 0.9 && held.within_budget >= 0.9, "bands swapped at 2x: {held:?}");
-    assert!(
-        held.mean_energy <= 0.7 * habit.mean_energy
-            && habit.mean_rough_path >= ROUGH_RATIO * held.mean_rough_path,
-        "bands swapped: the physics-aware policy {} J ({} m rough), friction-none {} J ({} m rough)",
-        held.mean_energy,
-        held.mean_rough_path,
-        habit.mean_energy,
-        habit.mean_rough_path
-    );
+    assert!(loose.success_rate >= 0.9, "bands swapped without a budget: success {}", loose.success_rate);
+    for (what, other) in [("friction-aware without a budget", &loose), ("friction-none", &habit)] {
+        assert!(
+            held.mean_energy <= 0.85 * other.mean_energy
+                && other.mean_rough_path >= ROUGH_RATIO * held.mean_rough_path,
+            "bands swapped: at 2x {} J ({} m rough), {what} {} J ({} m rough)",
+            held.mean_energy,
+            held.mean_rough_path,
+            other.mean_energy,
+            other.mean_rough_path
+        );
+    }
 }
 
 /// The physics-aware recipes the seed sweep trains (`Recipe::aware`) are the ones that made the

@@ -11,6 +11,9 @@ from pushwork import PushworkError
 
 from conftest import shipped_policies
 
+# The observation frames of the physics-aware policies (they see the floor, masses and budget).
+SCENE_FRAMES = ("scene", "scene-descent")
+
 
 def loadable():
     out = []
@@ -54,8 +57,8 @@ def test_evaluate_matches_the_rust_evaluation(aware):
     # A physics-aware policy trains with a budget drawn per episode: both evaluations give every
     # episode the budget asked for (none by default), not the training's drawn one.
     every = loadable()
-    mine = [(p, pol) for p, pol in every if (pol.task_config or {}).get("observation") == "scene"]
-    others = [(p, pol) for p, pol in every if (pol.task_config or {}).get("observation") != "scene"]
+    mine = [(p, pol) for p, pol in every if (pol.task_config or {}).get("observation") in SCENE_FRAMES]
+    others = [(p, pol) for p, pol in every if (pol.task_config or {}).get("observation") not in SCENE_FRAMES]
     chosen = mine if aware else others[:1]
     assert chosen, "no shipped policy of this kind"
     for path, pol in chosen:
