@@ -227,7 +227,7 @@ def test_a_physics_aware_policy_plays_its_own_env_and_keeps_to_a_budget_given_in
     # At a budget given in the config, an episode ends over it, saying so: the paper's scene (the
     # heavy box ahead in mass-near), driving straight into the box.
     cfg = pushwork.task_config("friction" if policy.task == "friction" else "mass-near")
-    cfg["observation"] = "scene"
+    cfg["observation"] = policy.task_config["observation"]  # "scene", or "scene-descent"
     cfg["budget"] = {"kind": "joules", "joules": 0.5}
     tight = pushwork.PushEnv(config=cfg, cost="none")
     assert tight.observation_space.shape == (policy.observation_size,)
