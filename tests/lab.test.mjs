@@ -362,3 +362,18 @@ test('Trainer.fineTune keeps the policy\'s settings but takes a fresh training\'
   trainer.free();
   start.free();
 });
+
+test('Trainer.fineTune refuses to widen a policy to a larger observation, saying where that is done', () => {
+  // mass-aware observes the scene; `scene-descent` adds inputs it lacks (natively `pushwork train
+  // --from` widens it; the module leaves that out for its size).
+  const start = new wasm.Policy(policy('mass-aware'));
+  assert.throws(
+    () => wasm.Trainer.fineTune(start, { task: 'mass', cost: 'none', seed: 3, steps: 8192, observation: 'scene-descent' }),
+    /`from` the policy observes a part of this training's observation; widening it is for `pushwork train --from`/,
+  );
+  // The module still works: the same policy fine-tunes in its own frame.
+  const trainer = wasm.Trainer.fineTune(start, { task: 'mass', cost: 'none', seed: 3, steps: 8192 });
+  assert.equal(trainer.run(1).steps, 8192);
+  trainer.free();
+  start.free();
+});

@@ -478,13 +478,20 @@ impl Recipe {
     /// A trainer of this recipe that starts from `start`'s policy (fine-tuning), which must have
     /// its architecture and observe what this recipe's task gives, or a part of it (the scene
     /// observation for `scene-descent`: the inputs it lacks start at zero weight,
-    /// [`crate::rl::Policy::widened`]).
+    /// [`crate::rl::Policy::widened`]; natively, not in wasm).
     pub fn trainer_from(&self, start: &PolicyFile) -> Result<Trainer<Env>, Error> {
         let mut trainer = self.trainer()?;
         let names = trainer.envs().next().map(|e| e.observation_names()).unwrap_or_default();
         if start.observation == names {
             trainer.start_from(&start.policy)?;
         } else if start.observation.iter().all(|n| names.contains(n)) {
+            // Native only: in wasm the widening cost 3,108 bytes and took the module over 1.5 MB.
+            if cfg!(target_arch = "wasm32") {
+                return Err(Error::invalid(
+                    "from",
+                    "the policy observes a part of this training's observation; widening it is for `pushwork train --from`, not the browser",
+                ));
+            }
             trainer.start_from(&start.policy.widened(&start.observation, &names)?)?;
         } else {
             return Err(Error::invalid(
