@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Regenerates the policies the lab ships (web/policies/*.json) with the commands recorded in
 # them. Training is deterministic (same command, same bytes, any thread count), so this
-# reproduces the committed files exactly. About 25 minutes on 2 cores for all but the physics-aware one (see below).
+# reproduces the committed files exactly, but for friction-aware: its first three stages predate
+# the bound on a step's energy shaping, which changes them (docs/training.md). About 25 minutes on
+# 2 cores for all but the physics-aware ones (see below).
 # Usage: scripts/make-policies.sh [name ...]   (default: every policy below)
 set -euo pipefail
 cd "$(dirname "$0")/.."
