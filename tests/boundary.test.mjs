@@ -9,6 +9,7 @@ import assert from 'node:assert/strict';
 import { existsSync, readFileSync, readdirSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { prng } from './prng.mjs';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const PKG = path.resolve(process.env.PUSHWORK_PKG || path.join(ROOT, 'pkg'));
@@ -19,17 +20,7 @@ const GOLDEN = { friction: 'f2665cf197d585b1', mass: '19a96dd3aa1690bd' };
 const m = await import(path.join(PKG, 'pushwork.js'));
 m.initSync({ module: readFileSync(path.join(PKG, 'pushwork_bg.wasm')) });
 
-// mulberry32: a small seeded PRNG, so that a failure is reproducible from FUZZ_SEED.
-function prng(seed) {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
+// A failure is reproducible from FUZZ_SEED (tests/prng.mjs).
 const rand = prng(SEED);
 const int = (n) => Math.floor(rand() * n);
 const pick = (xs) => xs[int(xs.length)];

@@ -14,23 +14,12 @@
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { launchChromium, serve } from './browser.mjs';
+import { prng as generator } from './prng.mjs';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const PORT = 9000 + Math.floor(Math.random() * 900);
 const URL = `http://127.0.0.1:${PORT}/web/`;
 const [which = 'both', scenesArg = '6', seedArg = '1'] = process.argv.slice(2);
-
-/** Seeded numbers in [0, 1) (mulberry32). */
-function generator(seed) {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 const lab = (page, fn, arg) => page.evaluate(fn, arg);
 const errorText = async (page) => ((await page.isVisible('#error')) ? page.textContent('#error') : '');
