@@ -275,7 +275,7 @@ impl Env {
     /// before the first reset): see [`crate::task::energy_to_go`].
     pub fn energy_to_go(&self) -> f64 {
         match &self.world {
-            Some(w) if self.to_go_stale => scene_to_go(&self.cfg, w).0,
+            Some(w) if self.to_go_stale => scene_to_go(&self.cfg, w, None).0,
             Some(_) => self.to_go,
             None => 0.0,
         }
@@ -294,30 +294,10 @@ impl Env {
     /// Recomputes the least energies still needed from where the boxes are.
     fn update_to_go(&mut self) {
         let Some(w) = &self.world else { return };
+        let descent =
+            (self.cfg.observation == ObservationFrame::SceneDescent).then_some(&mut self.box_descent);
+        (self.to_go, self.box_to_go) = scene_to_go(&self.cfg, w, descent);
         self.to_go_stale = false;
-        if self.cfg.observation != ObservationFrame::SceneDescent {
-            (self.to_go, self.box_to_go) = scene_to_go(&self.cfg, w);
-            return;
-        }
-        let (fps, n) = footprints(w);
-        if let (Goal::Region { region }, true) = (self.cfg.goal, n > 0) {
-            // Box 0's energy to go and its descent from one search (as `scene_to_go` and
-            // `box_descent` give them, which search twice).
-            let (e, descent) = region_to_go_and_descent(&self.cfg, &fps[0], &region, DESCENT_STEP);
-            self.to_go = e;
-            self.box_to_go = [f64::NAN; MAX_BOXES];
-            self.box_to_go[0] = e;
-            self.box_descent[0] = descent;
-            for i in 1..n {
-                self.box_to_go[i] = f64::INFINITY;
-                self.box_descent[i] = DVec2::ZERO;
-            }
-            return;
-        }
-        (self.to_go, self.box_to_go) = scene_to_go(&self.cfg, w);
-        for i in 0..n {
-            self.box_descent[i] = box_descent(&self.cfg, &fps[..n], i, self.box_to_go[i]);
-        }
     }
 
     /// The episode so far.
@@ -782,24 +762,13 @@ pub fn observation_size(cfg: &TaskConfig) -> usize {
     match cfg.observation {
         ObservationFrame::World | ObservationFrame::Robot => 4 * (1 + n),
         ObservationFrame::Scene | ObservationFrame::SceneDescent => {
+            let (goal, per_box) = match cfg.goal {
+                Goal::Region { .. } => (REGION_PART.len(), BOX_REGION_PART.len()),
+                Goal::LeaveCircle { .. } => (CIRCLE_PART.len(), BOX_CIRCLE_PART.len()),
+            };
             let descent =
                 if cfg.observation == ObservationFrame::SceneDescent { DESCENT_PART.len() } else { 0 };
-            match cfg.goal {
-                Goal::Region { .. } => {
-                    ROBOT_PART.len()
-                        + REGION_PART.len()
-                        + FLOOR_PART.len()
-                        + BUDGET_PART.len()
-                        + n * (BOX_REGION_PART.len() + descent)
-                }
-                Goal::LeaveCircle { .. } => {
-                    ROBOT_PART.len()
-                        + CIRCLE_PART.len()
-                        + FLOOR_PART.len()
-                        + BUDGET_PART.len()
-                        + n * (BOX_CIRCLE_PART.len() + descent)
-                }
-            }
+            ROBOT_PART.len() + goal + FLOOR_PART.len() + BUDGET_PART.len() + n * (per_box + descent)
         }
     }
 }
@@ -834,12 +803,30 @@ pub fn observation_names(cfg: &TaskConfig) -> Vec<String> {
     names
 }
 
-/// The least energy still needed from where the boxes of `world` are (J), and each box's.
-fn scene_to_go(cfg: &TaskConfig, world: &World) -> (f64, [f64; MAX_BOXES]) {
+/// The least energy still needed from where the boxes of `world` are (J), and each box's; with
+/// `descent`, each box's direction of steepest descent of its own into it.
+fn scene_to_go(
+    cfg: &TaskConfig,
+    world: &World,
+    mut descent: Option<&mut [DVec2; MAX_BOXES]>,
+) -> (f64, [f64; MAX_BOXES]) {
     let (fps, n) = footprints(world);
     let mut each = [f64::NAN; MAX_BOXES];
     for (i, e) in each.iter_mut().enumerate().take(n) {
-        *e = box_energy_to_go(cfg, &fps[..n], i);
+        *e = match (cfg.goal, descent.as_deref_mut()) {
+            // Box 0's energy to go and its descent from one search for the cheapest path.
+            (Goal::Region { region }, Some(d)) if i == 0 => {
+                let (e, v) = region_to_go_and_descent(cfg, &fps[0], &region, DESCENT_STEP);
+                d[0] = v;
+                e
+            }
+            (_, Some(d)) => {
+                let e = box_energy_to_go(cfg, &fps[..n], i);
+                d[i] = box_descent(cfg, &fps[..n], i, e);
+                e
+            }
+            (_, None) => box_energy_to_go(cfg, &fps[..n], i),
+        };
     }
     // A goal region's energy to go is box 0's (the same solve: computed once, it halved the time
     // the scene observation costs a friction training, `perf record`).
@@ -851,9 +838,8 @@ fn scene_to_go(cfg: &TaskConfig, world: &World) -> (f64, [f64; MAX_BOXES]) {
 }
 
 /// The unit vector (world frame) of steepest descent of box `i`'s least energy still needed,
-/// `to_go` (J) from where the boxes are, zero where it needs none, for a circle (the box pushed
-/// straight out): minus the gradient by forward differences of [`DESCENT_STEP`]. (A goal
-/// region's is [`region_to_go_and_descent`]'s.)
+/// `to_go` (J) from where the boxes are, zero where it needs none (a goal region's box 0 has
+/// [`region_to_go_and_descent`]'s): minus the gradient by forward differences of [`DESCENT_STEP`].
 fn box_descent(cfg: &TaskConfig, fps: &[Footprint], i: usize, to_go: f64) -> DVec2 {
     if !(to_go.is_finite() && to_go > 0.0) {
         return DVec2::ZERO;
