@@ -535,3 +535,42 @@ fn a_tagged_option_reads_its_defaults_and_refuses_another_kinds_field() {
     let rule: BudgetRule = serde_json::from_str(r#"{"kind":"factor","factor":2}"#).unwrap();
     assert_eq!(rule, BudgetRule::Factor { factor: 2.0 });
 }
+
+#[test]
+fn the_quicker_box_is_also_counted_where_it_is_not_the_lightest() {
+    use pushwork::env::EpisodeSummary;
+    use pushwork::eval::{EvalEpisode, EvalReport};
+    // Box 0 light, box 1 heavy; `steps` are the scripted pushes' (box 0, box 1).
+    let episode = |steps: [u32; 2], pushed: usize, success: bool| EvalEpisode {
+        summary: EpisodeSummary { success, pushed_out: Some(pushed), ..Default::default() },
+        robot_path: vec![],
+        box_paths: vec![],
+        scene: None,
+        box_least: vec![20.0, 100.0],
+        masses: vec![10.0, 50.0],
+        straight_energy: f64::NAN,
+        slippery_reaches_goal: false,
+        scripted_steps: steps.iter().map(|&s| Some(s)).collect(),
+        actions: vec![],
+    };
+    let runs = vec![
+        episode([30, 60], 0, true), // light and quick agree: pushed the light one
+        episode([30, 60], 0, true),
+        episode([30, 60], 0, true),
+        episode([60, 30], 0, true), // the heavy box is quicker: pushed the light one
+        episode([60, 30], 1, true), // ... pushed the heavy, quicker one
+        episode([60, 30], 0, true),
+        episode([60, 30], 1, false), // a failure counts in neither
+        episode([30, 31], 1, true),  // within 10%: no quicker box
+    ];
+    let task = TaskConfig::named("mass").unwrap();
+    let report = EvalReport::of(&task, runs, None);
+    assert!((report.quicker_rate - 4.0 / 6.0).abs() < 1e-12, "{}", report.quicker_rate);
+    let (rate, n) = report.quicker_where_heavier();
+    assert_eq!(n, 3);
+    assert!((rate - 1.0 / 3.0).abs() < 1e-12, "{rate}");
+    let none = EvalReport::of(&task, vec![episode([30, 60], 0, true)], None);
+    let (rate, n) = none.quicker_where_heavier();
+    assert_eq!(n, 0);
+    assert!(rate.is_nan());
+}

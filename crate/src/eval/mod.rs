@@ -484,6 +484,19 @@ pub fn run_episodes(
 }
 
 impl EvalReport {
+    /// Over the successes whose scene has a quicker box that is not the lightest, where time and
+    /// energy disagree (scripted pushes asked for): the fraction that pushed the quicker box, and
+    /// how many such successes there are (NaN and 0 without any). `quicker_rate` mixes these with
+    /// the scenes where the light box is also the quick one.
+    pub fn quicker_where_heavier(&self) -> (f64, usize) {
+        let split: Vec<&EvalEpisode> = self
+            .runs
+            .iter()
+            .filter(|r| r.summary.success && r.quicker().is_some_and(|q| q != r.lighter()))
+            .collect();
+        (mean(split.iter().map(|r| (r.summary.pushed_out == r.quicker()) as u8 as f64)), split.len())
+    }
+
     /// The report of a task's evaluation episodes (`budget`: the one to measure against where an
     /// episode has none of its own).
     pub fn of(task: &TaskConfig, runs: Vec<EvalEpisode>, budget: Option<EnergyBudget>) -> EvalReport {

@@ -620,6 +620,10 @@ fn eval_command(path: &Path, opts: &EvalOptions, as_json: bool) -> Result<(), Er
             "the quicker box (by a scripted push) chosen in {:.2} of successes where one is",
             report.quicker_rate
         );
+        let (rate, n) = report.quicker_where_heavier();
+        if n > 0 {
+            outln!("  where it is not the lightest (time and energy disagree): {rate:.2} of {n} successes");
+        }
     }
     Ok(())
 }
