@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates the policies the lab ships (web/policies/*.json) with the commands recorded in
 # them. Training is deterministic (same command, same bytes, any thread count), so this
-# reproduces the committed files exactly, but for friction-aware: its first three stages predate
-# the bound on a step's energy shaping, which changes them (docs/training.md). About 25 minutes on
-# 2 cores for all but the physics-aware ones (see below).
+# reproduces the committed files exactly. About 25 minutes on 2 cores for all but the
+# physics-aware ones (see below).
 # Usage: scripts/make-policies.sh [name ...]   (default: every policy below)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -35,7 +34,7 @@ declare -A args=(
   # then 30% the paper's layout with drawn floors and masses (stage 3, 8M), then (8M) the
   # scene-descent observation (each box's cheapest way, docs/training.md) with 30% of the draws
   # scenes where a detour along the slippery band pays. About 36 minutes on both cores for the
-  # first three, 37 on one core for the last.
+  # first three and 18 for the last (docs/training.md).
   [friction-aware]="--task friction --cost none --seed 4 --steps 8000000 --shaping 10 --start-noise 0 --observation scene-descent --scenes random --budget-rule drawn:0.3:1.1-2.5 --approach-shaping 2 --behind-share 0.3 --named-share 0.3 --named-noise 0.3 --detour-share 0.3 --detour-gain 1.3 --energy-shaping 10 --from target/policy-stages/friction-aware-3.json --lr 0.0001 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
   [mass-aware]="--task mass --cost none --seed 1 --steps 14000000 --shaping 30 --start-noise 0 --observation scene --scenes random --budget-rule drawn:0.3:1.1-3 --approach-shaping 5 --behind-share 0.3 --budget-after 0.3 --energy-shaping 10 --num-envs 32 --minibatch 1024 --epochs 4 --hidden 128,128"
 )
