@@ -716,8 +716,10 @@ test('bands are coloured by the scene\'s own slippery and rough band, apart from
   const text = legend.map((l) => l.text).join(' | ');
   assert.match(text, /slippery.*0\.3/);
   assert.match(text, /rough.*0\.45/);
-  const paths = legend.filter((l) => /path/.test(l.text)).map((l) => rgb(l.colour));
+  const paths = legend.filter((l) => /box path/.test(l.text)).map((l) => rgb(l.colour));
   assert.equal(paths.length, 2, text);
+  // The robot's dashed path is named too (it is drawn under the box's).
+  assert.match(text, /robot path/);
   const accents = await page.evaluate(() => ['--a', '--b'].map((v) => getComputedStyle(document.documentElement).getPropertyValue(v).trim()));
   const hex = (h) => [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16));
   for (const p of paths) {

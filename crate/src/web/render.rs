@@ -341,6 +341,7 @@ impl JsRenderer {
             out.push(entry("line", css(Band::Slippery.path()), "box path on the slippery band".into()));
             out.push(entry("line", css(Band::Rough.path()), "box path on the rough band".into()));
         }
+        out.push(entry("dash", css(palette::ROBOT_PATH), "robot path".into()));
         let goal = match cfg.goal {
             Goal::Region { .. } => "goal",
             Goal::LeaveCircle { .. } => "goal: push one box out of the circle",

@@ -359,8 +359,8 @@ export interface RenderOptions {
   paths?: boolean;
   /** Label the bands, the boxes' masses and the goal (default true). */
   labels?: boolean;
-  /** A legend under the floor (default true): the bands with their mu, the box paths, the goal,
-   * the faint paths; `renderer.legend(env)` gives the same entries to a page. */
+  /** A legend under the floor (default true): the bands with their mu, the box paths, the robot
+   * path, the goal, the faint paths; `renderer.legend(env)` gives the same entries to a page. */
   legend?: boolean;
   /** A caption in the top corner (at most 200 characters). */
   title?: string;
