@@ -845,6 +845,48 @@ test('Space plays and pauses, also with a button focused', async () => {
   await page.close();
 });
 
+test('dead end: "What the numbers mean" opens the explainer and keeps the scene on screen', async () => {
+  const page = await open();
+  await fan(page);
+  await page.fill('#mu-below', '0.8');
+  await page.fill('#mu-above', '0.2');
+  await page.click('#apply');
+  await fan(page);
+  const scene = () => lab(page, () => ({ edits: window.pushworkLab.lab.scene.edits, budgets: window.pushworkLab.lab.panes.map((p) => p.budget) }));
+  const before = await scene();
+  assert.deepEqual(before.edits, { muBelow: 0.8, muAbove: 0.2 });
+  await page.click('#explain-link');
+  await page.waitForFunction(() => document.getElementById('explainer').open);
+  await page.waitForTimeout(300);
+  assert.deepEqual(await scene(), before);
+  assert.equal(await page.inputValue('#mu-below'), '0.8');
+  assert.match(await page.evaluate(() => location.hash), /muBelow=0\.8/);
+  const top = await page.evaluate(() => document.getElementById('explainer').getBoundingClientRect().top);
+  assert.ok(top >= -1 && top < 800, `the explainer is in view: top ${top}`);
+  assert.equal(await errorText(page), '');
+  // A link to the explainer opens it on a lab in its default scene.
+  const fresh = await open('#explainer');
+  assert.equal(await fresh.evaluate(() => document.getElementById('explainer').open), true);
+  assert.equal(await errorText(fresh), '');
+  assert.deepEqual(page.errors.concat(fresh.errors), []);
+  await fresh.close();
+  await page.close();
+});
+
+test('the page does not move while an episode plays, up to the longest count of steps', async () => {
+  const page = await open();
+  await fan(page);
+  const tops = () => page.evaluate(() => ['#play', '#timeline', '#canvas-a'].map((s) => Math.round(document.querySelector(s).getBoundingClientRect().top)));
+  const before = await tops();
+  await playToEnd(page);
+  assert.deepEqual(await tops(), before, `after ${await page.textContent('#timeline-value')}`);
+  // The longest count an episode reaches (400 steps), as the timeline shows it.
+  await page.$eval('#timeline-value', (o) => { o.textContent = '400 / 400'; });
+  assert.deepEqual(await tops(), before, 'at 400 / 400');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('an error banner goes once a valid value is entered', async () => {
   const page = await open();
   await page.fill('#seed', '-5');
@@ -965,6 +1007,56 @@ test('phone 390x844: no sideways scroll, labels apart and masses on or beside th
     const tops = await page.$$eval('canvas.scene', (cs) => cs.map((c) => Math.round(c.getBoundingClientRect().top)));
     assert.equal(tops[0], tops[1], `${task}: canvases at ${tops}`);
   }
+  await page.close();
+});
+
+/** The options of the page's visible selects whose name is wider than the select shows (its width
+ * less Chromium's arrow: a select sized to its widest option is 20 px wider), as "id: name (px > px)". */
+const cutOptions = (page) => page.evaluate(() => {
+  const ctx = document.createElement('canvas').getContext('2d');
+  return [...document.querySelectorAll('select')].filter((s) => s.offsetParent).flatMap((s) => {
+    const cs = getComputedStyle(s);
+    ctx.font = `${cs.fontWeight} ${cs.fontSize} ${cs.fontFamily}`;
+    const room = s.clientWidth - parseFloat(cs.paddingLeft) - parseFloat(cs.paddingRight) - 20;
+    return [...s.options].map((o) => [o.text, ctx.measureText(o.text).width])
+      .filter(([, w]) => w > room + 0.5).map(([t, w]) => `${s.id}: ${t} (${w.toFixed(0)} > ${room.toFixed(0)} px)`);
+  });
+});
+
+test('every select shows its options whole at 1280x800, and at 390x844 all but the panes\' one-scene policies', async () => {
+  for (const viewport of [{ width: 1280, height: 800 }, { width: 390, height: 844 }]) {
+    const page = await open('', viewport);
+    for (const task of ['friction', 'mass-near', 'mass']) {
+      await page.selectOption('#task', task);
+      await page.waitForFunction((tk) => window.pushworkLab.lab.scene.task === tk, task);
+      let cut = await cutOptions(page);
+      // A phone's pane is 185 px wide: the one-scene policies' names (a budget and what they
+      // spend) do not fit it, and the physics-aware default, "no physical cost" and the rest do.
+      if (viewport.width < 640) cut = cut.filter((c) => !/^policy-[ab]: (PPO-Lagrangian|paper:|you drive)/.test(c));
+      assert.deepEqual(cut, [], `${viewport.width} px, ${task}`);
+    }
+    await page.close();
+  }
+});
+
+test('phone 390x844: a note cut to three lines says so, and its button opens and closes it', async () => {
+  const page = await open('', { width: 390, height: 844 });
+  const state = () => page.evaluate(() => {
+    const n = document.getElementById('task-note');
+    const b = document.getElementById('note-more');
+    return { cut: n.scrollHeight > n.clientHeight + 1, button: b.offsetParent !== null, text: b.textContent, expanded: b.getAttribute('aria-expanded') };
+  });
+  const before = await state();
+  assert.deepEqual(before, { cut: true, button: true, text: 'Read the whole note', expanded: 'false' });
+  await page.click('#note-more');
+  const opened = await state();
+  assert.deepEqual(opened, { cut: false, button: true, text: 'Show less of the note', expanded: 'true' });
+  await page.click('#note-more');
+  assert.equal((await state()).cut, true);
+  await page.setViewportSize({ width: 1280, height: 800 });
+  await page.waitForFunction(() => document.getElementById('note-more').hidden);
+  assert.equal((await state()).cut, false, 'the whole note at 1280 px, and no button');
+  assert.deepEqual(page.errors, []);
   await page.close();
 });
 

@@ -96,7 +96,7 @@ async function main() {
     masses: $('masses'), drive: $('drive'), apply: $('apply'), defaults: $('physics-defaults'),
   });
   const scene = new SceneControls(stage, policies, views, {
-    task: $('task'), note: $('task-note'), seed: $('seed'), configLabel: $('config-label'), configuration: $('configuration'),
+    task: $('task'), note: $('task-note'), noteMore: $('note-more'), seed: $('seed'), configLabel: $('config-label'), configuration: $('configuration'),
     clearDrag: $('clear-drag'), copyLink: $('copy-link'), linkStatus: $('link-status'),
   });
   // A refused policy or budget outlives no change that builds a new scene (Task defaults,

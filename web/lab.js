@@ -11,8 +11,8 @@ export const KEYBOARD = 'keyboard';
  * which tasks exist is the engine's `constants().tasks`). */
 export const TASK_LABELS = {
   friction: 'Variable friction (the paper\u2019s scene)',
-  'mass-near': 'Variable mass: heavy box ahead, light box to the side',
-  mass: 'Variable mass: the paper\u2019s eight layouts',
+  'mass-near': 'Variable mass: heavy box ahead',
+  mass: 'Variable mass (the paper\u2019s layouts)',
 };
 /** The largest seed the lab takes (its evaluations use seed + 1000, training seed + 1). */
 export const MAX_SEED = 2 ** 31;

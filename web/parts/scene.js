@@ -13,10 +13,13 @@ export class SceneControls {
     for (const t of taskOrder(stage.facts)) if (stage.index.tasks[t]) els.task.add(new Option(TASK_LABELS[t] || t, t));
     const guard = (source, fn) => stage.errors.guard(source, fn);
     els.task.addEventListener('change', guard('task', () => this.setTask(els.task.value)));
-    els.note.addEventListener('click', () => {
+    const toggle = () => {
       els.note.classList.toggle('open');
       els.note.style.minHeight = '';
-    });
+      this.noteCut();
+    };
+    els.note.addEventListener('click', toggle);
+    els.noteMore.addEventListener('click', toggle);
     window.addEventListener('resize', () => this.showNote(true));
     els.seed.addEventListener('change', guard('seed', () => this.setSeed(els.seed.value)));
     els.configuration.addEventListener('change', guard('scene', () => {
@@ -92,6 +95,16 @@ export class SceneControls {
     note.style.minHeight = `${h}px`;
     note.dataset.task = scene.task;
     note.classList.remove('open');
+    this.noteCut();
+  }
+
+  /** Where the note is cut to a few lines (phone widths), a button says so and opens it. */
+  noteCut() {
+    const { note, noteMore } = this.el;
+    const open = note.classList.contains('open');
+    noteMore.hidden = !open && note.scrollHeight <= note.clientHeight + 1;
+    noteMore.textContent = open ? 'Show less of the note' : 'Read the whole note';
+    noteMore.setAttribute('aria-expanded', String(open));
   }
 
   setSeed(text) {
@@ -130,9 +143,22 @@ export class SceneControls {
     this.stage.rebuild();
   }
 
-  /** Applies a shared link; what it could not use is named in one message. */
+  /** Applies a shared link; what it could not use is named in one message. A hash that names a
+   * part of the page (the explainer's link, `#explainer`) is a place, not a scene: that part
+   * opens and the lab keeps what is on screen (the scene, the policies and their budgets). */
   async applyHash(hash) {
     const { stage } = this;
+    const place = partOfPage(hash);
+    if (place) {
+      if (place instanceof HTMLDetailsElement) place.open = true;
+      if (this.applied) {
+        this.writeUrl();
+        place.scrollIntoView();
+        return;
+      }
+      hash = '';
+    }
+    this.applied = true;
     const { scene, policies, budgets, problems } = fromHash(hash, stage.facts);
     const task = scene.task || stage.lab.scene.task;
     await this.setTask(task, policies.map((p, i) => p || stage.index.tasks[task].default[i]), budgets);
@@ -155,5 +181,13 @@ export class SceneControls {
     }
     if (problems.length) stage.errors.show('link', `Parts of the link were not used: ${problems.join('; ')}.`);
     else stage.errors.clear('link');
+    if (place) place.scrollIntoView();
   }
+}
+
+/** The part of the page (a `<details>` or a `<section>` with that id) that `hash` names, or null. */
+function partOfPage(hash) {
+  if (!/^#[A-Za-z][\w-]*$/.test(hash)) return null;
+  const el = document.getElementById(hash.slice(1));
+  return el && el.matches('details, section') ? el : null;
 }

@@ -18,14 +18,16 @@ const FRESH_STEPS = '600000';
 const STALE = 'Before the last change of scene, policy or budget: ';
 /** A knob's budget rule as its factor of the least energy ('1.3x': 1.3), or null for 'none'. */
 const factorOf = (rule) => (rule && rule !== 'none' ? Number(rule.replace('x', '')) : null);
+// Each reward's name as the select shows it (short enough for its box at desktop and phone
+// widths), and what it means, as the option's tooltip.
 const COSTS = [
-  [FINE_TUNE, 'fine-tune the left policy to this scene, at a budget'],
-  ['budget', 'no cost, under an energy budget (constrained PPO)'],
-  ['none', 'no physical cost (time only)'],
-  ['pushing-running', 'paper: pushing energy, running bounds'],
-  ['pushing-fixed', 'paper: pushing energy, fixed bounds'],
-  ['exact-running', 'exact friction work, running bounds'],
-  ['robot-running', 'robot energy, running bounds'],
+  [FINE_TUNE, 'fine-tune the left policy', 'fine-tune the left pane\'s policy to the scene on screen, at the budget below'],
+  ['budget', 'new: energy budget', 'a new policy, no cost, under an energy budget in joules (constrained PPO)'],
+  ['none', 'new: no physical cost', 'a new policy, no physical cost (time only)'],
+  ['pushing-running', 'new: paper, running', 'a new policy with the paper\'s reward: pushing energy, running bounds'],
+  ['pushing-fixed', 'new: paper, fixed', 'a new policy with the paper\'s reward: pushing energy, fixed bounds'],
+  ['exact-running', 'new: exact work', 'a new policy charged the exact friction work, running bounds'],
+  ['robot-running', 'new: robot energy', 'a new policy charged the robot\'s energy, running bounds'],
 ];
 
 /** The number of training workers by default: every core but one (the page's), at least one. */
@@ -43,7 +45,12 @@ export class TrainingPanel {
     this.curve = [];
     this.budget = null;
     const offered = new Set(stage.facts.costVariants);
-    for (const [v, l] of COSTS) if (v === 'budget' || v === FINE_TUNE || offered.has(v)) els.cost.add(new Option(l, v));
+    for (const [v, l, meaning] of COSTS) {
+      if (v !== 'budget' && v !== FINE_TUNE && !offered.has(v)) continue;
+      const o = new Option(l, v);
+      o.title = meaning;
+      els.cost.add(o);
+    }
     for (const rule of BUDGET_KNOB) els.factor.add(new Option(rule === 'none' ? 'none' : `${rule.replace('x', '\u00d7')} least energy`, rule));
     els.factor.value = FINE_TUNE_BUDGET;
     // Workers: one per core but the page's own, by default (1 on a 2-core machine).
@@ -146,6 +153,7 @@ export class TrainingPanel {
    * factor of the least energy for a fine-tune, no budget control otherwise. */
   budgetLabel() {
     const cost = this.el.cost.value;
+    this.el.cost.title = this.el.cost.selectedOptions[0]?.title || '';
     const useBudget = cost === 'budget';
     const fineTune = cost === FINE_TUNE;
     this.el.budget.disabled = !useBudget;
