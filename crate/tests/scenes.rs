@@ -574,3 +574,50 @@ fn the_quicker_box_is_also_counted_where_it_is_not_the_lightest() {
     assert_eq!(n, 0);
     assert!(rate.is_nan());
 }
+
+#[test]
+fn under_a_budget_only_the_light_box_fits_the_approach_shaping_leads_to_the_light_box() {
+    use pushwork::task::boxes_within;
+    // mass-near: the 50 kg box 0.9 m straight ahead of the robot, the 10 kg one 0.9 m to its
+    // left. Driving forward nears the heavy box and leaves the light one further away.
+    let forward = |budget| {
+        let mut cfg = TaskConfig::named("mass-near").unwrap();
+        cfg.observation = ObservationFrame::Scene;
+        cfg.shaping = 0.0;
+        cfg.approach_shaping = 5.0;
+        cfg.budget = budget;
+        let mut env = Env::new(cfg, CostVariant::None).unwrap();
+        env.reset_with(0, Some(0)).unwrap();
+        let least = env.box_least_energies().to_vec();
+        (least, env.step(0).unwrap().info.shaping)
+    };
+    let (least, free) = forward(BudgetRule::None);
+    assert!(least[1] > 2.0 * least[0], "the heavy box needs more: {least:?}");
+    assert!(free > 0.0, "without a budget the nearer box draws it: {free}");
+    // Where the budget lets it push the light box only, the step away from it is charged; it
+    // was paid as a step towards the nearer box, the heavy one the budget rules out.
+    let (_, tight) = forward(BudgetRule::Factor { factor: 1.5 });
+    assert!(tight < 0.0, "at 1.5x the least energy: {tight}");
+    let (_, loose) = forward(BudgetRule::Factor { factor: 2.5 * least[1] / least[0] });
+    assert!((loose - free).abs() < 1e-12, "where both fit: {loose} against {free}");
+    assert_eq!(boxes_within(&least, None), 0b11);
+    assert_eq!(boxes_within(&least, Some(1.5 * least[0])), 0b01);
+    assert_eq!(boxes_within(&[50.0, 20.0], Some(30.0)), 0b10);
+    assert_eq!(boxes_within(&least, Some(0.5 * least[0])), 0b11, "none fits: every box");
+}
+
+#[test]
+fn the_approach_shaping_of_a_circle_measures_to_the_nearest_candidate_box() {
+    use pushwork::math::DVec2;
+    use pushwork::sim::Footprint;
+    use pushwork::task::distance_to_work;
+    let cfg = TaskConfig::named("mass").unwrap();
+    let near = Footprint { centre: DVec2::new(0.9, 0.0), angle: 0.0, half_x: 0.2265, half_y: 0.4835 };
+    let far = Footprint { centre: DVec2::new(0.0, -1.2), ..near };
+    let at = |c: u32| distance_to_work(&cfg, DVec2::ZERO, &[near, far], c);
+    assert!((at(0b11) - 0.9).abs() < 1e-12, "{}", at(0b11));
+    assert!((at(0b10) - 1.2).abs() < 1e-12, "only the far box: {}", at(0b10));
+    // A goal region's work is box 0, whatever the candidates.
+    let friction = TaskConfig::friction();
+    assert!((distance_to_work(&friction, DVec2::new(0.9, 1.0), &[near], 0b0) - 1.0).abs() < 1e-12);
+}

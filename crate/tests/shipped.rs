@@ -219,7 +219,7 @@ fn named(name: &str) -> EvalScenes {
 fn the_physics_aware_mass_policy_pushes_the_lighter_box_whatever_the_masses_and_their_places() {
     let f = load("mass-aware");
     // Drawn scenes (masses 5 to 100 kg in either order, anywhere in a circle anywhere in the room):
-    // measured over 200 scenes from scene seed 1000, success 0.80, the lightest box in 1.00.
+    // measured over 200 scenes from scene seed 1000, success 0.92, the lightest box in 0.99.
     let r = aware(&f, EvalScenes::Random { seed: 5151 }, "none", 60, 77, Edits::default());
     assert!(r.success_rate >= 0.65, "drawn scenes: success {}", r.success_rate);
     assert!(r.lighter_rate >= 0.9, "drawn scenes: lighter box in {}", r.lighter_rate);
@@ -237,27 +237,29 @@ fn the_physics_aware_mass_policy_pushes_the_lighter_box_whatever_the_masses_and_
 #[test]
 fn the_physics_aware_mass_policy_spends_less_under_a_budget_and_keeps_it() {
     let f = load("mass-aware");
-    // The paper's eight layouts at twice the least energy (measured over 20 episodes each from
-    // seed 909: success 1.00 and within the budget 1.00 in every one, 37.6 J on average against
-    // 40.1 J without a budget; at 1.5x it succeeds in only 0.30 to 0.90: docs/training.md).
+    // The paper's eight layouts, 20 episodes each (measured from seeds 909, 999, 2718 and 4321):
+    // without a budget 37.0 to 37.4 J on average, 1.49x the least energy (25.0 J), so twice the
+    // least energy (50 J) hardly binds (0.98x to 0.99x the energy without); at 1.75x it spends
+    // 0.96x to 0.97x, success and within the budget 1.00 in every layout; at 1.5x it succeeds in
+    // only 0.60 to 0.75 of some layouts (docs/training.md).
     let (mut free_sum, mut held_sum) = (0.0, 0.0);
     for k in 0..8 {
         let scene = format!("mass-{k}");
         let free = aware(&f, named(&scene), "none", 20, 4321, Edits::default());
-        let held = aware(&f, named(&scene), "2x", 20, 4321, Edits::default());
-        assert!(
-            free.success_rate >= 0.9 && held.success_rate >= 0.9,
-            "{scene}: success {} {}",
-            free.success_rate,
-            held.success_rate
-        );
-        assert!(held.within_budget >= 0.9, "{scene}: within budget {}", held.within_budget);
+        let loose = aware(&f, named(&scene), "2x", 20, 4321, Edits::default());
+        let held = aware(&f, named(&scene), "1.75x", 20, 4321, Edits::default());
+        for (what, r) in [("none", &free), ("2x", &loose), ("1.75x", &held)] {
+            assert!(r.success_rate >= 0.9, "{scene} at {what}: success {}", r.success_rate);
+        }
+        for (what, r) in [("2x", &loose), ("1.75x", &held)] {
+            assert!(r.within_budget >= 0.9, "{scene} at {what}: within budget {}", r.within_budget);
+        }
         free_sum += free.mean_energy;
         held_sum += held.mean_energy;
     }
     assert!(
-        held_sum <= 0.97 * free_sum,
-        "{} J at 2x against {} J without a budget",
+        held_sum <= 0.98 * free_sum,
+        "{} J at 1.75x against {} J without a budget",
         held_sum / 8.0,
         free_sum / 8.0
     );
@@ -373,7 +375,9 @@ fn the_sweeps_physics_aware_recipes_are_the_shipped_ones() {
 /// `--budget-after` trains shows here, where the rollout digests, which never give a budget
 /// mid-episode, did not (1100139 let such a budget read a stale energy to go, and the shipped
 /// mass-aware's command stopped giving its file). With this engine `pushwork train <mass-aware's
-/// recorded command>` gives web/policies/mass-aware.json byte for byte (docs/training.md).
+/// recorded command>` gives web/policies/mass-aware.json byte for byte (docs/training.md). The
+/// mass digest changed on purpose when the approach shaping came to lead only to boxes the budget
+/// allows (`task::boxes_within`, CHANGELOG 0.3.0); friction's goal region is unchanged.
 #[test]
 fn a_short_training_of_the_aware_recipes_gives_the_bytes_of_the_engine_that_trained_them() {
     use pushwork::math::Fnv1a;
@@ -389,5 +393,5 @@ fn a_short_training_of_the_aware_recipes_gives_the_bytes_of_the_engine_that_trai
         }
         got.push(format!("{name} {:016x}", d.0));
     }
-    assert_eq!(got, ["mass-aware 6b88ca3d3a08a4d1", "friction-aware 99653997f2a1be30"]);
+    assert_eq!(got, ["mass-aware c2ebffcefa06dab4", "friction-aware 99653997f2a1be30"]);
 }

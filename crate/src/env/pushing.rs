@@ -17,7 +17,7 @@ use crate::sim::{Footprint, Pose};
 use crate::sim::{Scene, World, MAX_BOXES};
 use crate::task::BudgetRule;
 use crate::task::{
-    box_energy_to_go, distance_to_go, distance_to_work, energy_to_go, region_to_go_and_descent,
+    box_energy_to_go, boxes_within, distance_to_go, distance_to_work, energy_to_go, region_to_go_and_descent,
 };
 use crate::task::{footprint_travel, pushing_energy, CostVariant, Normaliser, StepEnergy};
 use crate::task::{Goal, Layout, ObservationFrame, RewardRule, TaskConfig};
@@ -76,8 +76,9 @@ pub const BUDGET_RATIO_CAP: f64 = 4.0;
 /// The paper's equations ([`RewardRule`]), the terms by name in [`Info`]: friction, R = 10 on
 /// success, -10 on a collision step, `push c(t)` on a step that pushes the box, -1 otherwise; mass,
 /// `R (1 - c(tau))` on success, -10 on a collision step, 0 otherwise. Plus the optional shaping
-/// terms `k (distance to go before - after)` and `k_r (robot's distance to the box before -
-/// after)`; with a budget, the energy shaping (the energy a step wastes, priced by the budget's
+/// terms `k (distance to go before - after)` and `k_r (robot's distance to its work before -
+/// after)` (`task::distance_to_work`: box 0, or the nearest box whose least energy fits the budget);
+/// with a budget, the energy shaping (the energy a step wastes, priced by the budget's
 /// tightness: `TaskConfig::energy_shaping`) and `over_budget_reward` on the step that spends more
 /// than the budget.
 ///
@@ -539,6 +540,16 @@ impl Env {
         }
     }
 
+    /// The boxes the approach shaping leads to: those whose least energy at the start fits the
+    /// episode's budget (all without one), so that under a budget only the lighter box's
+    /// fits, the robot is not drawn to the heavy one because it stands nearer.
+    // Not inlined, here and in `distance_to_work`: the wasm module is 227 to 359 bytes smaller
+    // (scripts/package.sh, 2026-12-24).
+    #[inline(never)]
+    fn work_boxes(&self) -> u32 {
+        boxes_within(&self.box_least[..self.cfg.boxes.len()], self.budget)
+    }
+
     fn record_positions(&mut self) {
         let Some(w) = &self.world else { return };
         let (r, _) = w.robot_pose();
@@ -588,8 +599,8 @@ impl Env {
         }
         if self.cfg.approach_shaping > 0.0 {
             let robot = world.robot_pose().0;
-            shaping +=
-                self.cfg.approach_shaping * (m.work_before - distance_to_work(&self.cfg, robot, &fps[..n]));
+            let after = distance_to_work(&self.cfg, robot, &fps[..n], self.work_boxes());
+            shaping += self.cfg.approach_shaping * (m.work_before - after);
         }
         if let (Some(b), true) = (self.budget, self.cfg.energy_shaping > 0.0 && self.least > 1e-9) {
             let w = self.cfg.energy_shaping / (b / self.least - 0.9).max(0.1);
@@ -635,6 +646,7 @@ impl Env {
     /// box, whether it was a collision step, and the box paths (on the slippery band by the share
     /// of the footprint there, averaged over the step's two ends).
     fn measure(&mut self, action: Action) -> Measured {
+        let candidates = self.work_boxes();
         let cfg = &self.cfg;
         let world = self.world.as_mut().expect("stepped after reset");
         let n = world.box_count();
@@ -645,7 +657,7 @@ impl Env {
         }
         let to_go_before = if cfg.shaping > 0.0 { distance_to_go(cfg, &start_fp[..n]) } else { 0.0 };
         let work_before = if cfg.approach_shaping > 0.0 {
-            distance_to_work(cfg, world.robot_pose().0, &start_fp[..n])
+            distance_to_work(cfg, world.robot_pose().0, &start_fp[..n], candidates)
         } else {
             0.0
         };

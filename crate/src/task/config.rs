@@ -281,9 +281,11 @@ pub struct TaskConfig {
     #[serde(default)]
     pub shaping: f64,
     /// Weight k_r of a second potential-based shaping term, `Phi_r = -k_r x` the distance (m) from
-    /// the robot to box 0 (a goal region) or to the nearest box (a circle): it tells a robot that
-    /// starts anywhere where the work is, as Gymnasium's Pusher rewards the arm's distance to the
-    /// object (default: 0).
+    /// the robot to box 0 (a goal region) or, in a circle, to the nearest of the boxes whose
+    /// least energy fits the episode's budget (all without one; `task::distance_to_work`): under
+    /// a budget that only the lighter box fits, the heavy box nearer the robot does not draw it
+    /// away. It tells a robot that starts anywhere where the work is, as
+    /// Gymnasium's Pusher rewards the arm's distance to the object (default: 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub approach_shaping: f64,
     /// A step counts as the robot pushing a box (the reward's `push` case) only if the robot

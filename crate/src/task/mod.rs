@@ -24,6 +24,6 @@ pub use self::cost::{
 pub use self::edits::Edits;
 pub use self::scenes::{named_scene, scene_names, PUSHABLE_SHARE};
 pub use self::to_go::{
-    box_energy_to_go, distance_to_go, distance_to_work, energy_to_go, least_mu_descent, least_mu_length,
-    region_to_go_and_descent, slippery_band_reaches_goal, straight_energy,
+    box_energy_to_go, boxes_within, distance_to_go, distance_to_work, energy_to_go, least_mu_descent,
+    least_mu_length, region_to_go_and_descent, slippery_band_reaches_goal, straight_energy,
 };

@@ -36,14 +36,38 @@ pub fn distance_to_go(cfg: &TaskConfig, footprints: &[Footprint]) -> f64 {
     }
 }
 
-/// The distance (m) from the robot at `robot` to the box it has to push: box 0 for a goal
-/// region, the nearest box for a circle (the potential of the approach shaping).
-pub fn distance_to_work(cfg: &TaskConfig, robot: DVec2, footprints: &[Footprint]) -> f64 {
+/// The distance (m) from the robot at `robot` to the box it has to push (the potential of the
+/// approach shaping): box 0 for a goal region; for a circle the nearest of the boxes in
+/// `candidates` (bit i for box i, [`boxes_within`]).
+#[inline(never)]
+pub fn distance_to_work(cfg: &TaskConfig, robot: DVec2, footprints: &[Footprint], candidates: u32) -> f64 {
     match cfg.goal {
         Goal::Region { .. } => footprints.first().map_or(0.0, |fp| (fp.centre - robot).length()),
         Goal::LeaveCircle { .. } => {
-            footprints.iter().map(|fp| (fp.centre - robot).length()).fold(f64::INFINITY, f64::min).min(1e3)
+            let mut near = f64::INFINITY;
+            for (i, fp) in footprints.iter().enumerate() {
+                if candidates & (1 << i) != 0 {
+                    near = near.min((fp.centre - robot).length());
+                }
+            }
+            near.min(1e3)
         }
+    }
+}
+
+/// The boxes (bit i for box i) whose least energy at the start (`box_least`, J) fits the
+/// episode's budget: the ones worth approaching. Every box without a budget, or where none fits.
+pub fn boxes_within(box_least: &[f64], budget: Option<f64>) -> u32 {
+    let all = (1 << box_least.len()) - 1;
+    let Some(b) = budget else { return all };
+    let mut fit = 0;
+    for (i, &e) in box_least.iter().enumerate() {
+        fit |= ((e <= b) as u32) << i;
+    }
+    if fit == 0 {
+        all
+    } else {
+        fit
     }
 }
 
