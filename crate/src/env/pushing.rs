@@ -541,10 +541,10 @@ impl Env {
     }
 
     /// The boxes the approach shaping leads to: those whose least energy at the start fits the
-    /// episode's budget (all without one), so that under a budget only the lighter box's
-    /// fits, the robot is not drawn to the heavy one because it stands nearer.
-    // Not inlined, here and in `distance_to_work`: the wasm module is 227 to 359 bytes smaller
-    // (scripts/package.sh, 2026-12-24).
+    /// episode's budget (all without one), so that where the budget fits only the lighter box's,
+    /// the heavy box standing nearer does not draw the robot to it.
+    // Not inlined, here and in `distance_to_work`: the wasm module is 227 bytes smaller than with
+    // this one inlined, 159 than with both (scripts/package.sh, 2026-12-24).
     #[inline(never)]
     fn work_boxes(&self) -> u32 {
         boxes_within(&self.box_least[..self.cfg.boxes.len()], self.budget)
