@@ -543,9 +543,6 @@ impl Env {
     /// The boxes the approach shaping leads to: those whose least energy at the start fits the
     /// episode's budget (all without one), so that where the budget fits only the lighter box's,
     /// the heavy box standing nearer does not draw the robot to it.
-    // Not inlined, here and in `distance_to_work`: the wasm module is 227 bytes smaller than with
-    // this one inlined, 159 than with both (scripts/package.sh, 2026-12-24).
-    #[inline(never)]
     fn work_boxes(&self) -> u32 {
         boxes_within(&self.box_least[..self.cfg.boxes.len()], self.budget)
     }
@@ -569,7 +566,8 @@ impl Env {
         if self.over {
             return Err(Error::EpisodeOver);
         }
-        let m = self.measure(action);
+        let candidates = self.work_boxes();
+        let m = self.measure(action, candidates);
         // The energy to go before the step, read only by the budget's shaping, so never stale
         // when read.
         let to_go_before = self.to_go;
@@ -599,7 +597,7 @@ impl Env {
         }
         if self.cfg.approach_shaping > 0.0 {
             let robot = world.robot_pose().0;
-            let after = distance_to_work(&self.cfg, robot, &fps[..n], self.work_boxes());
+            let after = distance_to_work(&self.cfg, robot, &fps[..n], candidates);
             shaping += self.cfg.approach_shaping * (m.work_before - after);
         }
         if let (Some(b), true) = (self.budget, self.cfg.energy_shaping > 0.0 && self.least > 1e-9) {
@@ -645,8 +643,7 @@ impl Env {
     /// Phase 1: steps the physics and measures the step: the energies, whether the robot pushed a
     /// box, whether it was a collision step, and the box paths (on the slippery band by the share
     /// of the footprint there, averaged over the step's two ends).
-    fn measure(&mut self, action: Action) -> Measured {
-        let candidates = self.work_boxes();
+    fn measure(&mut self, action: Action, candidates: u32) -> Measured {
         let cfg = &self.cfg;
         let world = self.world.as_mut().expect("stepped after reset");
         let n = world.box_count();

@@ -39,19 +39,19 @@ pub fn distance_to_go(cfg: &TaskConfig, footprints: &[Footprint]) -> f64 {
 /// The distance (m) from the robot at `robot` to the box it has to push (the potential of the
 /// approach shaping): box 0 for a goal region; for a circle the nearest of the boxes in
 /// `candidates` (bit i for box i, [`boxes_within`]).
+// Not inlined: inlined at its two calls in `Env::step` it made the wasm module 138 bytes larger,
+// over the 1.5 MB goal (scripts/package.sh, 2026-12-24: 1,500,131 against 1,499,993 bytes).
 #[inline(never)]
 pub fn distance_to_work(cfg: &TaskConfig, robot: DVec2, footprints: &[Footprint], candidates: u32) -> f64 {
     match cfg.goal {
         Goal::Region { .. } => footprints.first().map_or(0.0, |fp| (fp.centre - robot).length()),
-        Goal::LeaveCircle { .. } => {
-            let mut near = f64::INFINITY;
-            for (i, fp) in footprints.iter().enumerate() {
-                if candidates & (1 << i) != 0 {
-                    near = near.min((fp.centre - robot).length());
-                }
-            }
-            near.min(1e3)
-        }
+        Goal::LeaveCircle { .. } => footprints
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| candidates >> i & 1 == 1)
+            .map(|(_, fp)| (fp.centre - robot).length())
+            .fold(f64::INFINITY, f64::min)
+            .min(1e3),
     }
 }
 
