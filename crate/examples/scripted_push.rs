@@ -77,6 +77,10 @@ fn l_push(turn_x: f64) -> impl FnMut(&Env) -> i64 {
     }
 }
 
+fn path_arg() -> String {
+    std::env::args().nth(1).unwrap_or_default()
+}
+
 fn main() {
     let mut cfg = TaskConfig::friction();
     cfg.shaping = 0.0;
@@ -86,8 +90,21 @@ fn main() {
     let variant = file.as_ref().and_then(|f| f.cost).unwrap_or(CostVariant::PushingRunning);
     let mut env = Env::new(cfg, variant).unwrap();
     if let Some(f) = &file {
-        env.set_normaliser(f.normalisers[0]).unwrap();
-        println!("running bounds of the step energy: max {:.3} J", f.normalisers[0].step.max);
+        // A policy of another observation (the physics-aware `scene` ones) cannot drive this env:
+        // say so instead of failing inside the network.
+        if f.policy.observation_size() != env.observation_size() {
+            eprintln!(
+                "{} observes {} inputs, the paper's friction task {}: give a policy trained on it (web/policies/friction-*.json but friction-aware)",
+                path_arg(),
+                f.policy.observation_size(),
+                env.observation_size()
+            );
+            std::process::exit(2);
+        }
+        if let Some(n) = f.normalisers.first() {
+            env.set_normaliser(*n).unwrap();
+            println!("running bounds of the step energy: max {:.3} J", n.step.max);
+        }
         let mut scratch = PolicyScratch::default();
         episode(&mut env, "learned policy", |env| f.policy.act_greedy(env.obs(), &mut scratch) as i64);
     }
