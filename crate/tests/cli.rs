@@ -194,3 +194,36 @@ fn a_closed_stdout_ends_the_command_without_a_panic() {
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(out.status.code(), Some(141), "{err}");
 }
+
+/// A negative number after a flag is the flag's value: a policy trained with a negative
+/// over-budget reward records `--over-budget-reward -50`, and that command replays (clap read
+/// `-50` as an unknown flag before, so the recorded command failed); a negative mu reaches the
+/// engine's check, which names the field (clap's "unexpected argument '-1'" before).
+#[test]
+fn a_negative_value_is_the_flags_value() {
+    let dir = std::env::temp_dir().join(format!("pushwork-negative-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let policy = dir.join("p.json");
+    let p = policy.to_str().unwrap();
+    #[rustfmt::skip]
+    pushwork(&[
+        "train", "--task", "friction", "--cost", "none", "--steps", "1024", "--num-envs", "2",
+        "--num-steps", "512", "--minibatch", "256", "--hidden", "8,8", "--observation", "scene",
+        "--budget-rule", "1.3x", "--over-budget-reward", "-50", "--start-noise", "0.02",
+        "--quiet", "--out", p,
+    ]);
+    let first = std::fs::read(&policy).unwrap();
+    let file = pushwork::io::PolicyFile::from_json(std::str::from_utf8(&first).unwrap()).unwrap();
+    assert!(file.command.contains("--over-budget-reward -50"), "{}", file.command);
+    std::fs::remove_file(&policy).unwrap();
+    let args: Vec<&str> = file.command.split_whitespace().collect();
+    pushwork(&[&args[1..], &["--quiet"]].concat());
+    assert!(std::fs::read(&policy).unwrap() == first, "{} gave another file", file.command);
+    let out = Command::new(env!("CARGO_BIN_EXE_pushwork"))
+        .args(["eval", "--policy", p, "--episodes", "1", "--mu-below", "-1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("mu_below") && err.contains("-1"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

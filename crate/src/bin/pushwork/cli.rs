@@ -53,7 +53,7 @@ struct TrainArgs {
     #[arg(long, default_value = "default")]
     preset: String,
     /// Learning rate.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     lr: Option<f32>,
     /// Parallel envs.
     #[arg(long)]
@@ -68,16 +68,16 @@ struct TrainArgs {
     #[arg(long)]
     epochs: Option<usize>,
     /// Entropy coefficient (default: the preset's, 0.01; 0.001 for the mass task).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     ent_coef: Option<f32>,
     /// Discount.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     gamma: Option<f32>,
     /// GAE lambda.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     gae_lambda: Option<f32>,
     /// Clip coefficient.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     clip: Option<f32>,
     /// Hidden widths, comma separated (e.g. 64,64).
     #[arg(long, value_delimiter = ',')]
@@ -86,11 +86,11 @@ struct TrainArgs {
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// Start noise of the training episodes (m and rad).
-    #[arg(long, default_value_t = START_NOISE)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = START_NOISE)]
     start_noise: f64,
     /// Weight of the potential-based shaping term (default: 10 for friction, 30 for mass; 0 is the
     /// paper's reward exactly).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     shaping: Option<f64>,
     /// Train on one start configuration only (mass task: 0 to 7 are the layout's eight, higher
     /// ones further turns of the scene).
@@ -98,25 +98,25 @@ struct TrainArgs {
     configuration: Option<usize>,
     /// An energy budget (J): train the no-cost reward subject to a mean episode energy of at most
     /// this (PPO-Lagrangian, PID multiplier).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     budget: Option<f64>,
     /// The energy the budget counts: pushing, exact or robot.
     #[arg(long, default_value = "pushing")]
     budget_cost: String,
     /// The multiplier's PID gains, kp,ki,kd (default 0.1,0.02,0.05).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
     budget_gains: Option<Vec<f64>>,
     /// A budget curriculum: start at this many joules and fall to --budget.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     budget_from: Option<f64>,
     /// The fraction of training over which the curriculum falls (default 0.6).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     budget_anneal: Option<f64>,
     /// Shape the learner's cost with the potential of the energy still needed to finish.
     #[arg(long)]
     budget_shape: bool,
     /// The largest the multiplier may grow (default 100).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     budget_max: Option<f64>,
     /// Keep the learning rate constant (no annealing).
     #[arg(long)]
@@ -136,37 +136,37 @@ struct TrainArgs {
     #[arg(long, default_value = "none")]
     budget_rule: String,
     /// The reward of the step that spends more than the episode's budget (default -100).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     over_budget_reward: Option<f64>,
     /// Weight of the approach shaping: the robot's distance to the box it must push (default 0).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     approach_shaping: f64,
     /// With --scenes random: the share of scenes whose robot starts behind a box (default 0).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     behind_share: f64,
     /// With --scenes random (friction): the share of scenes redrawn until a detour along the
     /// slippery band pays, a straight push costing at least --detour-gain times the least energy
     /// (default 0).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     detour_share: f64,
     /// How much that detour must pay (default 1.4).
-    #[arg(long, default_value_t = pushwork::task::DETOUR_GAIN)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = pushwork::task::DETOUR_GAIN)]
     detour_gain: f64,
     /// With --scenes random: the share of scenes that are the task's own (the paper's) (default 0).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     named_share: f64,
     /// The start noise of those scenes, m and rad (default 0).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     named_noise: f64,
     /// The floor and masses of those scenes: drawn, or the scene's own (default drawn).
     #[arg(long, default_value = "drawn")]
     named_physics: String,
     /// Episodes have no budget until this fraction of training (default 0).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     budget_after: f64,
     /// Weight of the energy shaping of episodes with a budget: the energy a step wastes, priced
     /// by the budget's tightness (default 0).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     energy_shaping: f64,
     /// Fine-tune this policy file (its weights start the training; train with its --hidden and
     /// --observation) instead of a fresh policy.
@@ -316,25 +316,25 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
         /// Start noise of the episodes (m and rad).
-        #[arg(long, default_value_t = START_NOISE)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = START_NOISE)]
         start_noise: f64,
         /// Include the trajectories (with --json).
         #[arg(long)]
         trajectories: bool,
         /// Report the share of episodes within this energy budget (J; default: a budget policy's own).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         budget: Option<f64>,
         /// The energy the budget counts: pushing, exact or robot.
         #[arg(long, default_value = "pushing")]
         budget_cost: String,
         /// mu below the band line, in place of the task's.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         mu_below: Option<f64>,
         /// mu above the band line, in place of the task's.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         mu_above: Option<f64>,
         /// Box masses in kg, comma-separated in config order (e.g. 200,10).
-        #[arg(long, value_delimiter = ',')]
+        #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
         masses: Option<Vec<f64>>,
         /// The robot's drive: fetch or servo, in place of the policy's.
         #[arg(long)]
@@ -364,7 +364,7 @@ enum Command {
         sampled: bool,
         /// With --scenes random (friction): only scenes where a detour along the slippery band
         /// pays, a straight push costing at least this many times the least energy (e.g. 1.4).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         detour_gain: Option<f64>,
         /// Print the report as JSON.
         #[arg(long)]
