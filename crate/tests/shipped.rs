@@ -112,6 +112,22 @@ fn every_shipped_policy_is_made_by_the_script_and_listed_in_the_index() {
         let mut want = flags(args);
         want.entry("start-noise".into()).or_insert_with(|| "0.05".into());
         want.insert("out".into(), format!("web/policies/{name}.json"));
+        // A scene file (mass-aware's reward) is recorded as `--scene scene.json`, the scene itself
+        // as the task the file trained on: the file's task is the script's scene with the
+        // recipe's flags laid over it.
+        if let Some(path) = want.get("scene").cloned() {
+            let text = std::fs::read_to_string(format!("{}/{path}", root())).unwrap();
+            let scene = TaskConfig::from_json(&text).unwrap();
+            let trained = f.task_config.as_ref().expect("a pushing-task policy");
+            assert_eq!(scene.reward, trained.reward, "{name}: the reward of {path}");
+            let named = TaskConfig::named(&f.task).unwrap();
+            assert_eq!(
+                TaskConfig { reward: named.reward, ..scene },
+                named,
+                "{name}: {path} is the task but for its reward"
+            );
+            want.insert("scene".into(), "scene.json".into());
+        }
         let mut got = flags(&f.command);
         // The recorded command also spells out the defaults it ran with.
         got.retain(|k, _| want.contains_key(k) || !["cost", "seed"].contains(&k.as_str()));
@@ -219,7 +235,8 @@ fn named(name: &str) -> EvalScenes {
 fn the_physics_aware_mass_policy_pushes_the_lighter_box_whatever_the_masses_and_their_places() {
     let f = load("mass-aware");
     // Drawn scenes (masses 5 to 100 kg in either order, anywhere in a circle anywhere in the room):
-    // measured over 200 scenes from scene seed 1000, success 0.92, the lightest box in 0.99.
+    // measured over 200 scenes from scene seed 1000, success 0.96, the lightest box in 0.99; over
+    // these 60, 0.98 (0.88 for the recipe's file before the fine-tunes for time).
     let r = aware(&f, EvalScenes::Random { seed: 5151 }, "none", 60, 77, Edits::default());
     assert!(r.success_rate >= 0.65, "drawn scenes: success {}", r.success_rate);
     assert!(r.lighter_rate >= 0.9, "drawn scenes: lighter box in {}", r.lighter_rate);
@@ -238,10 +255,10 @@ fn the_physics_aware_mass_policy_pushes_the_lighter_box_whatever_the_masses_and_
 fn the_physics_aware_mass_policy_spends_less_under_a_budget_and_keeps_it() {
     let f = load("mass-aware");
     // The paper's eight layouts, 20 episodes each (measured from seeds 909, 999, 2718 and 4321):
-    // without a budget 37.0 to 37.4 J on average, 1.49x the least energy (25.0 J), so twice the
-    // least energy (50 J) hardly binds (0.98x to 0.99x the energy without); at 1.75x it spends
+    // without a budget 37.7 to 38.2 J on average, 1.46x to 1.59x the least energy (24.7 to 25.3
+    // J), so twice the least energy hardly binds (0.99x the energy without); at 1.75x it spends
     // 0.96x to 0.97x, success and within the budget 1.00 in every layout; at 1.5x it succeeds in
-    // only 0.60 to 0.75 of some layouts (docs/training.md).
+    // only 0.40 to 0.60 of some layouts (seed 909, docs/training.md).
     let (mut free_sum, mut held_sum) = (0.0, 0.0);
     for k in 0..8 {
         let scene = format!("mass-{k}");
@@ -352,19 +369,20 @@ fn the_friction_default_pair_the_budget_pane_keeps_its_budget_spends_less_and_fo
 }
 
 /// The physics-aware recipes the seed sweep trains (`Recipe::aware`) are the ones that made the
-/// shipped policies: mass-aware's recorded command exactly, and friction-aware's first stage as
-/// `scripts/make-policies.sh` runs it.
+/// shipped policies: the first stage of each as `scripts/make-policies.sh` runs it (the shipped
+/// files fine-tune it: friction-aware three times, mass-aware twice).
 #[test]
 fn the_sweeps_physics_aware_recipes_are_the_shipped_ones() {
     use pushwork::train::Recipe;
-    let mass = load("mass-aware");
-    assert_eq!(Recipe::aware("mass-aware").unwrap().command("web/policies/mass-aware.json"), mass.command);
     let script = std::fs::read_to_string(format!("{}/scripts/make-policies.sh", root())).unwrap();
-    let stage1 =
-        script.lines().find(|l| l.contains("--steps 24000000")).expect("friction-aware's first stage");
-    let want = flags(stage1.trim().trim_matches('"'));
-    let got = flags(&Recipe::aware("friction-aware").unwrap().command("x.json"));
-    assert_eq!(got.into_iter().filter(|(k, _)| k != "out").collect::<BTreeMap<_, _>>(), want);
+    for (name, steps) in [("friction-aware", "--steps 24000000"), ("mass-aware", "--steps 14000000")] {
+        let stage1 = script.lines().find(|l| l.contains(steps)).expect("the first stage");
+        let want = flags(stage1.trim().trim_matches('"'));
+        let got = flags(&Recipe::aware(name).unwrap().command("x.json"));
+        assert_eq!(got.into_iter().filter(|(k, _)| k != "out").collect::<BTreeMap<_, _>>(), want, "{name}");
+    }
+    let mass = load("mass-aware");
+    assert!(mass.command.contains("--from target/policy-stages/mass-aware-2.json"), "{}", mass.command);
     let e = Recipe::aware("friction-none").unwrap_err().to_string();
     assert!(e.contains("friction-none"), "{e}");
 }
@@ -374,8 +392,8 @@ fn the_sweeps_physics_aware_recipes_are_the_shipped_ones() {
 /// and normalisation value) is pinned, as the rollouts' are. A change to what a recipe with
 /// `--budget-after` trains shows here, where the rollout digests, which never give a budget
 /// mid-episode, did not (1100139 let such a budget read a stale energy to go, and the shipped
-/// mass-aware's command stopped giving its file). With this engine `pushwork train <mass-aware's
-/// recorded command>` gives web/policies/mass-aware.json byte for byte (docs/training.md). The
+/// mass-aware's command stopped giving its file). With this engine `scripts/make-policies.sh
+/// mass-aware` gives web/policies/mass-aware.json byte for byte (docs/training.md). The
 /// mass digest changed on purpose when the approach shaping came to lead only to boxes the budget
 /// allows (`task::boxes_within`, CHANGELOG 0.3.0); friction's goal region is unchanged.
 #[test]

@@ -199,9 +199,9 @@ impl Recipe {
     }
 
     /// The recipe of a physics-aware policy trained from scratch, as `scripts/make-policies.sh`
-    /// runs it: `mass-aware` (the shipped policy's own command) and `friction-aware` (its first
-    /// stage, which the shipped file fine-tunes twice). The seed sweep (`python -m
-    /// pushwork.sweep`) trains these with other seeds.
+    /// runs it: the first stage of `mass-aware` (which the shipped file fine-tunes twice, with a
+    /// reward for time) and of `friction-aware` (fine-tuned three times). The seed sweep
+    /// (`python -m pushwork.sweep`) trains these with other seeds.
     pub fn aware(name: &str) -> Result<Recipe, Error> {
         let (task, shaping, budget_rule, approach, budget_after, steps) = match name {
             "friction-aware" => ("friction", 10.0, "drawn:0.3:1.1-2.5", 2.0, 0.25, 24_000_000),
