@@ -415,8 +415,14 @@ test('dead end: evaluation runs in a worker (the page keeps drawing) and honours
   await page.fill('#mu-above', '0.3');
   await page.click('#apply');
   await page.fill('#eval-episodes', '30');
+  // The new report, whatever its duration (the old wait, for a status without the first run's
+  // seconds, never ended when both runs took as long); the old report marked stale still holds it.
+  const before = await page.textContent('#eval-status');
   await page.click('#evaluate');
-  await page.waitForFunction((s) => /success/.test(document.getElementById('eval-status').textContent) && !document.getElementById('eval-status').textContent.includes(`${s} s.)`), seconds, { timeout: 60000 });
+  await page.waitForFunction((old) => {
+    const t = document.getElementById('eval-status').textContent;
+    return /success/.test(t) && !t.includes(old);
+  }, before, { timeout: 60000 });
   const e1 = await energy();
   assert.ok(e1 < 0.8 * e0, `on an all-slippery floor the evaluation spends ${e1} J, against ${e0} J on the default floor`);
   assert.ok(await page.evaluate(() => Number(document.getElementById('chart-hist').dataset.bars) > 0));
