@@ -68,14 +68,21 @@ fn the_recorded_command_reproduces_the_policy_file() {
         "--drive", "servo", "--shaping", "3", "--start-noise", "0.02", "--no-anneal-lr", "--quiet",
         "--out", p,
     ]);
-    let first = std::fs::read(&policy).unwrap();
+    replay_recorded_command(&policy);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs again the command the policy file at `policy` records (after removing the file) and
+/// asserts it gives the same bytes; returns the file.
+fn replay_recorded_command(policy: &std::path::Path) -> pushwork::io::PolicyFile {
+    let first = std::fs::read(policy).unwrap();
     let file = pushwork::io::PolicyFile::from_json(std::str::from_utf8(&first).unwrap()).unwrap();
-    std::fs::remove_file(&policy).unwrap();
+    std::fs::remove_file(policy).unwrap();
     let args: Vec<&str> = file.command.split_whitespace().collect();
     assert_eq!(args[0], "pushwork");
     pushwork(&[&args[1..], &["--quiet"]].concat());
-    assert!(std::fs::read(&policy).unwrap() == first, "{} gave another file", file.command);
-    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(std::fs::read(policy).unwrap() == first, "{} gave another file", file.command);
+    file
 }
 
 #[test]
@@ -212,13 +219,8 @@ fn a_negative_value_is_the_flags_value() {
         "--budget-rule", "1.3x", "--over-budget-reward", "-50", "--start-noise", "0.02",
         "--quiet", "--out", p,
     ]);
-    let first = std::fs::read(&policy).unwrap();
-    let file = pushwork::io::PolicyFile::from_json(std::str::from_utf8(&first).unwrap()).unwrap();
+    let file = replay_recorded_command(&policy);
     assert!(file.command.contains("--over-budget-reward -50"), "{}", file.command);
-    std::fs::remove_file(&policy).unwrap();
-    let args: Vec<&str> = file.command.split_whitespace().collect();
-    pushwork(&[&args[1..], &["--quiet"]].concat());
-    assert!(std::fs::read(&policy).unwrap() == first, "{} gave another file", file.command);
     let out = Command::new(env!("CARGO_BIN_EXE_pushwork"))
         .args(["eval", "--policy", p, "--episodes", "1", "--mu-below", "-1"])
         .output()
