@@ -255,8 +255,9 @@ fn the_physics_aware_mass_policy_pushes_the_lighter_box_whatever_the_masses_and_
 fn the_physics_aware_mass_policy_spends_less_under_a_budget_and_keeps_it() {
     let f = load("mass-aware");
     // The paper's eight layouts, 20 episodes each (measured from seeds 909, 999, 2718 and 4321):
-    // without a budget 37.7 to 38.2 J on average, 1.46x to 1.59x the least energy (24.7 to 25.3
-    // J), so twice the least energy hardly binds (0.99x the energy without); at 1.75x it spends
+    // without a budget 37.7 to 38.2 J on average (per seed; per layout 1.46x to 1.59x the least
+    // energy of 24.7 to 25.3 J, seed 909), so twice the least energy hardly binds (0.99x the
+    // energy without); at 1.75x it spends
     // 0.96x to 0.97x, success and within the budget 1.00 in every layout; at 1.5x it succeeds in
     // only 0.40 to 0.60 of some layouts (seed 909, docs/training.md).
     let (mut free_sum, mut held_sum) = (0.0, 0.0);
