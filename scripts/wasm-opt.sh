@@ -11,7 +11,8 @@
 # binaryen version and scripts/wasm-snip.mjs, so that rebuilding unchanged code skips the minutes
 # wasm-snip and wasm-opt take. The result
 # is validated by Node's WebAssembly before it replaces the input.
-# WASM_OPT_LEVEL (default -O1) and WASM_OPT_CACHE (the cache folder) may be set.
+# WASM_OPT_LEVEL (default -O1), WASM_OPT_PASSES (the passes after it, below) and WASM_OPT_CACHE
+# (the cache folder) may be set.
 #
 # Why -O1 (measured 2026-12-15 on the same module, env steps per CPU second in Node, see
 # docs/benchmarks.md): without wasm-opt 1,978,803 bytes (name section stripped) and 27.9k/21.9k
@@ -32,7 +33,12 @@ optimise_wasm() {
         echo "== installing the test's npm packages (binaryen's wasm-opt)"
         (cd "$root/tests" && npm ci --no-audit --no-fund) || return 1
     fi
-    local flags=("${WASM_OPT_LEVEL:--O1}" --enable-simd --enable-bulk-memory --enable-sign-ext
+    # After the level, passes that fold repeated code (functions alike but for constants, identical
+    # functions, dead arguments, identical tails): 20,356 bytes less with the speed and the digests
+    # unchanged (docs/benchmarks.md, 2026-12-25). WASM_OPT_PASSES= (empty) leaves them out.
+    local passes
+    read -r -a passes <<< "${WASM_OPT_PASSES---merge-similar-functions --duplicate-function-elimination --dae-optimizing --code-folding}"
+    local flags=("${WASM_OPT_LEVEL:--O1}" "${passes[@]}" --enable-simd --enable-bulk-memory --enable-sign-ext
         --enable-nontrapping-float-to-int --enable-mutable-globals)
     local version key cache out snip="${WASM_SNIP:-1}"
     version="$(node -p "require('$root/tests/node_modules/binaryen/package.json').version")" || return 1
