@@ -497,6 +497,26 @@ impl EvalReport {
         (mean(split.iter().map(|r| (r.summary.pushed_out == r.quicker()) as u8 as f64)), split.len())
     }
 
+    /// Over the same successes as [`EvalReport::quicker_where_heavier`]: how many pushed another
+    /// box out in more steps than the script took with the quicker one. The script's steps bound
+    /// that box's least time from above, so each of these is a choice proven slower, and
+    /// `(n - slower) / n` bounds from above the share that went to the quicker box, however much
+    /// quicker the policy pushes than the script. Returns `(slower, n)`.
+    pub fn proven_slower_where_heavier(&self) -> (usize, usize) {
+        let split = self
+            .runs
+            .iter()
+            .filter(|r| r.summary.success)
+            .filter_map(|r| r.quicker().filter(|&q| q != r.lighter()).map(|q| (r, q)));
+        let (mut slower, mut n) = (0, 0);
+        for (r, q) in split {
+            n += 1;
+            let script = r.scripted_steps[q].unwrap_or(u32::MAX);
+            slower += (r.summary.pushed_out != Some(q) && r.summary.steps > script) as usize;
+        }
+        (slower, n)
+    }
+
     /// The report of a task's evaluation episodes (`budget`: the one to measure against where an
     /// episode has none of its own).
     pub fn of(task: &TaskConfig, runs: Vec<EvalEpisode>, budget: Option<EnergyBudget>) -> EvalReport {
@@ -589,4 +609,47 @@ pub fn evaluate_file(file: &PolicyFile, opts: &EvalOptions) -> Result<EvalReport
             file.training.config.budget.as_ref().map(|b| EnergyBudget { joules: b.joules, energy: b.energy });
     }
     evaluate(&file.policy, task, file.cost.unwrap_or(CostVariant::None), &opts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A successful mass episode: two boxes of `masses`, box `out` pushed out in `steps`, the
+    /// script's steps per box.
+    fn episode(masses: [f64; 2], out: usize, steps: u32, script: [Option<u32>; 2]) -> EvalEpisode {
+        EvalEpisode {
+            summary: EpisodeSummary { success: true, steps, pushed_out: Some(out), ..Default::default() },
+            robot_path: vec![],
+            box_paths: vec![],
+            scene: None,
+            box_least: vec![],
+            masses: masses.to_vec(),
+            straight_energy: f64::NAN,
+            slippery_reaches_goal: false,
+            scripted_steps: script.to_vec(),
+            actions: vec![],
+        }
+    }
+
+    #[test]
+    fn a_choice_is_proven_slower_only_when_the_script_beats_it_with_the_quicker_box() {
+        let task = TaskConfig::mass();
+        let runs = vec![
+            // The heavy box (1) is the quicker by the script (20 against 50 steps).
+            episode([10.0, 30.0], 0, 35, [Some(50), Some(20)]), // light, slower than the script's 20
+            episode([10.0, 30.0], 0, 18, [Some(50), Some(20)]), // light, quicker than the script's 20
+            episode([10.0, 30.0], 1, 25, [Some(50), Some(20)]), // the quicker box: never slower
+            episode([30.0, 10.0], 1, 40, [Some(12), Some(60)]), // order swapped: box 0 the quicker
+            // The light box is also the quicker: not counted.
+            episode([10.0, 30.0], 1, 90, [Some(20), Some(50)]),
+            // No clear quicker box (within 10%): not counted.
+            episode([10.0, 30.0], 0, 90, [Some(50), Some(47)]),
+        ];
+        let mut failed = episode([10.0, 30.0], 0, 400, [Some(50), Some(20)]);
+        failed.summary.success = false;
+        let report = EvalReport::of(&task, [runs, vec![failed]].concat(), None);
+        assert_eq!(report.proven_slower_where_heavier(), (2, 4));
+        assert_eq!(report.quicker_where_heavier(), (0.25, 4));
+    }
 }

@@ -623,6 +623,12 @@ fn eval_command(path: &Path, opts: &EvalOptions, as_json: bool) -> Result<(), Er
         let (rate, n) = report.quicker_where_heavier();
         if n > 0 {
             outln!("  where it is not the lightest (time and energy disagree): {rate:.2} of {n} successes");
+            let (slower, _) = report.proven_slower_where_heavier();
+            outln!(
+                "  of these, {slower} took another box out in more steps than the script takes the quicker one \
+                 (so at most {:.2} went to the quicker box, however the policy's pushes compare with the script's)",
+                (n - slower) as f64 / n as f64
+            );
         }
     }
     Ok(())
