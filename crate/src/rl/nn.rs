@@ -88,7 +88,23 @@ fn tiles(no: usize) -> impl Iterator<Item = (usize, usize)> {
 /// took two loads and a store.
 fn layer_forward(x: &[f32], ni: usize, w: &[f32], bias: &[f32], out: &mut [f32]) {
     let no = bias.len();
-    for (xi, yi) in x.chunks_exact(ni).zip(out.chunks_exact_mut(no)) {
+    // Two rows at a time share each load of a weight tile and double the independent sums (a
+    // tile of one row is a chain of dependent additions per register).
+    let pairs = (x.len() / ni).min(out.len() / no) / 2;
+    let (x2, x1) = x.split_at(pairs * 2 * ni);
+    let (o2, o1) = out.split_at_mut(pairs * 2 * no);
+    for (xi, yi) in x2.chunks_exact(2 * ni).zip(o2.chunks_exact_mut(2 * no)) {
+        let (xa, xb) = xi.split_at(ni);
+        let (ya, yb) = yi.split_at_mut(no);
+        for (c, t) in tiles(no) {
+            match t {
+                16 => forward_tile2::<16>([xa, xb], w, no, c, bias, [&mut *ya, &mut *yb]),
+                4 => forward_tile2::<4>([xa, xb], w, no, c, bias, [&mut *ya, &mut *yb]),
+                _ => forward_tile2::<1>([xa, xb], w, no, c, bias, [&mut *ya, &mut *yb]),
+            }
+        }
+    }
+    for (xi, yi) in x1.chunks_exact(ni).zip(o1.chunks_exact_mut(no)) {
         for (c, t) in tiles(no) {
             match t {
                 16 => forward_tile::<16>(xi, w, no, c, bias, yi),
@@ -97,6 +113,31 @@ fn layer_forward(x: &[f32], ni: usize, w: &[f32], bias: &[f32], out: &mut [f32])
             }
         }
     }
+}
+
+/// [`forward_tile`] of two rows at once, each summed as it would be alone.
+#[inline(always)]
+fn forward_tile2<const T: usize>(
+    x: [&[f32]; 2],
+    w: &[f32],
+    no: usize,
+    c: usize,
+    bias: &[f32],
+    y: [&mut [f32]; 2],
+) {
+    let mut acc = [0.0f32; T];
+    acc.copy_from_slice(&bias[c..c + T]);
+    let mut acc2 = acc;
+    for (j, (&xj, &xk)) in x[0].iter().zip(x[1]).enumerate() {
+        let row = &w[j * no + c..j * no + c + T];
+        for k in 0..T {
+            acc[k] += xj * row[k];
+            acc2[k] += xk * row[k];
+        }
+    }
+    let [ya, yb] = y;
+    ya[c..c + T].copy_from_slice(&acc);
+    yb[c..c + T].copy_from_slice(&acc2);
 }
 
 #[inline(always)]
