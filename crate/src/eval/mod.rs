@@ -489,12 +489,8 @@ impl EvalReport {
     /// how many such successes there are (NaN and 0 without any). `quicker_rate` mixes these with
     /// the scenes where the light box is also the quick one.
     pub fn quicker_where_heavier(&self) -> (f64, usize) {
-        let split: Vec<&EvalEpisode> = self
-            .runs
-            .iter()
-            .filter(|r| r.summary.success && r.quicker().is_some_and(|q| q != r.lighter()))
-            .collect();
-        (mean(split.iter().map(|r| (r.summary.pushed_out == r.quicker()) as u8 as f64)), split.len())
+        let split: Vec<(&EvalEpisode, usize)> = self.heavier_quicker().collect();
+        (mean(split.iter().map(|(r, q)| (r.summary.pushed_out == Some(*q)) as u8 as f64)), split.len())
     }
 
     /// Over the same successes as [`EvalReport::quicker_where_heavier`]: how many pushed another
@@ -503,18 +499,21 @@ impl EvalReport {
     /// `(n - slower) / n` bounds from above the share that went to the quicker box, however much
     /// quicker the policy pushes than the script. Returns `(slower, n)`.
     pub fn proven_slower_where_heavier(&self) -> (usize, usize) {
-        let split = self
-            .runs
-            .iter()
-            .filter(|r| r.summary.success)
-            .filter_map(|r| r.quicker().filter(|&q| q != r.lighter()).map(|q| (r, q)));
         let (mut slower, mut n) = (0, 0);
-        for (r, q) in split {
+        for (r, q) in self.heavier_quicker() {
             n += 1;
             let script = r.scripted_steps[q].unwrap_or(u32::MAX);
             slower += (r.summary.pushed_out != Some(q) && r.summary.steps > script) as usize;
         }
         (slower, n)
+    }
+
+    /// The successes whose scene has a quicker box that is not the lightest, with that box.
+    fn heavier_quicker(&self) -> impl Iterator<Item = (&EvalEpisode, usize)> {
+        self.runs
+            .iter()
+            .filter(|r| r.summary.success)
+            .filter_map(|r| r.quicker().filter(|&q| q != r.lighter()).map(|q| (r, q)))
     }
 
     /// The report of a task's evaluation episodes (`budget`: the one to measure against where an
