@@ -39,7 +39,7 @@ pub fn distance_to_go(cfg: &TaskConfig, footprints: &[Footprint]) -> f64 {
 /// The distance (m) from the robot at `robot` to the box it has to push (the potential of the
 /// approach shaping): box 0 for a goal region; for a circle the nearest of the boxes in
 /// `candidates` (bit i for box i, [`boxes_within`]).
-// Not inlined: inlined at its two calls in `Env::step` it made the wasm module 138 bytes larger,
+// Not inlined: inlined at its two calls in `Env::step` it made the wasm module 138 bytes larger
 // (scripts/package.sh, 2026-12-24: 1,500,131 against 1,499,993 bytes, then over the 1.5 MB goal).
 #[inline(never)]
 pub fn distance_to_work(cfg: &TaskConfig, robot: DVec2, footprints: &[Footprint], candidates: u32) -> f64 {
