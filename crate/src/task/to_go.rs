@@ -243,9 +243,19 @@ fn least_mu_path(floor: &Floor, room: &Rect, fp: &Footprint, region: &Rect) -> (
     // mu_bar (golden section, the cost being unimodal between them).
     let mut cuts = [ulo, clamp_q(up), clamp_q(-medium.e), clamp_q(medium.e), uhi];
     cuts.sort_by(f64::total_cmp);
+    // The cost at each cut, once: neighbouring windows share an end, and where the region lies
+    // beyond the line's strip, cuts coincide (four of the five in the paper's scene).
+    let mut at_cut = [0.0; 5];
+    for k in 0..cuts.len() {
+        at_cut[k] = if k > 0 && cuts[k].to_bits() == cuts[k - 1].to_bits() {
+            at_cut[k - 1]
+        } else {
+            monotone(cuts[k])
+        };
+    }
     let (mut best, mut plan) = (f64::INFINITY, None);
-    for w in cuts.windows(2) {
-        let (cost, uq) = golden_min(&monotone, w[0], w[1]);
+    for (k, w) in cuts.windows(2).enumerate() {
+        let (cost, uq) = golden_min(&monotone, (w[0], at_cut[k]), (w[1], at_cut[k + 1]));
         if cost < best || plan.is_none() {
             plan = Some(PathPlan { lane: None, uq });
         }
@@ -312,9 +322,8 @@ pub fn slippery_band_reaches_goal(cfg: &TaskConfig, fp: &Footprint) -> bool {
 }
 
 /// The least of `f` over [a, b], by golden-section search (for `f` unimodal there), the ends
-/// included, and where it is.
-fn golden_min(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
-    let (fa, fb) = (f(a), f(b));
+/// included (given with their values, `fa = f(a)` and `fb = f(b)`), and where it is.
+fn golden_min(f: &impl Fn(f64) -> f64, (a, fa): (f64, f64), (b, fb): (f64, f64)) -> (f64, f64) {
     let mut at = if fb < fa { b } else { a };
     let mut best = fa.min(fb);
     if b - a <= 1e-12 {
@@ -443,22 +452,7 @@ impl Piece {
     /// The distance of [`Piece::crossing`] alone (the bisection needs only it; the cost's
     /// logarithms were half of the time the scene observation took).
     fn along(&self, c: f64) -> f64 {
-        if self.len == 0.0 {
-            return 0.0;
-        }
-        if self.is_flat() {
-            let s = root(self.mu0, c);
-            if s == 0.0 {
-                return if c == 0.0 { 0.0 } else { f64::INFINITY };
-            }
-            return self.len * c / s;
-        }
-        let (ml, mh, slope) = self.sloped();
-        if c > 0.0 {
-            c / slope * (log_root(mh, c) - log_root(ml, c))
-        } else {
-            0.0
-        }
+        Along::of(self).at(c)
     }
 
     /// The cost of [`Piece::crossing`].
@@ -488,12 +482,63 @@ impl Piece {
 
 /// sqrt(m^2 - c^2), 0 below.
 fn root(m: f64, c: f64) -> f64 {
-    libm::sqrt((m * m - c * c).max(0.0))
+    Along::root2(m * m, c)
 }
 
 /// ln(m + sqrt(m^2 - c^2)), the antiderivative in Snell's integrals.
 fn log_root(m: f64, c: f64) -> f64 {
     libm::log(m + root(m, c))
+}
+
+/// [`Piece::along`] with what does not depend on c worked out once (a piece's kind, its least
+/// and greatest mu, their squares and its slope): the bisection evaluates it 48 times per path.
+/// The same arithmetic on the same values, so the same bits (a unit test compares the two).
+#[derive(Clone, Copy)]
+enum Along {
+    /// A piece of no length.
+    None,
+    /// One mu along the piece, and its square.
+    Flat { len: f64, mu2: f64 },
+    /// mu from `ml` to `mh` at `slope` per metre, with their squares.
+    Sloped { ml: f64, ml2: f64, mh: f64, mh2: f64, slope: f64 },
+}
+
+impl Along {
+    fn of(p: &Piece) -> Along {
+        if p.len == 0.0 {
+            Along::None
+        } else if p.is_flat() {
+            Along::Flat { len: p.len, mu2: p.mu0 * p.mu0 }
+        } else {
+            let (ml, mh, slope) = p.sloped();
+            Along::Sloped { ml, ml2: ml * ml, mh, mh2: mh * mh, slope }
+        }
+    }
+
+    /// `root(m, c)` of [`root`], given m's square.
+    fn root2(m2: f64, c: f64) -> f64 {
+        libm::sqrt((m2 - c * c).max(0.0))
+    }
+
+    fn at(&self, c: f64) -> f64 {
+        match *self {
+            Along::None => 0.0,
+            Along::Flat { len, mu2 } => {
+                let s = Along::root2(mu2, c);
+                if s == 0.0 {
+                    return if c == 0.0 { 0.0 } else { f64::INFINITY };
+                }
+                len * c / s
+            }
+            Along::Sloped { ml, ml2, mh, mh2, slope } => {
+                if c > 0.0 {
+                    c / slope * (libm::log(mh + Along::root2(mh2, c)) - libm::log(ml + Along::root2(ml2, c)))
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
 }
 
 /// The pieces of one path (a few at most: two crossings of the line's strip).
@@ -546,13 +591,27 @@ impl Legs {
         }
         // Bisection on c in [0, m): the distance along the line grows with c.
         let (mut lo, mut hi) = (0.0, m);
-        for _ in 0..48 {
-            let mid = 0.5 * (lo + hi);
-            let along = self.pieces[..self.n].iter().fold(0.0, |sum, p| sum + p.along(mid));
-            if along < d {
-                lo = mid;
-            } else {
-                hi = mid;
+        if d == 0.0 {
+            // Every piece's distance is at least 0 (a sloped piece's logarithms are of ends at
+            // least 1e-12 apart, is_flat's bound, far beyond log's error), so `along < d` never
+            // holds: the bisection's steps are its halvings of hi (a sixth of the paths the
+            // scene-descent training solves; the same bits).
+            for _ in 0..48 {
+                hi = 0.5 * (lo + hi);
+            }
+        } else {
+            let mut along = [Along::None; 8];
+            for (a, p) in along.iter_mut().zip(pieces) {
+                *a = Along::of(p);
+            }
+            for _ in 0..48 {
+                let mid = 0.5 * (lo + hi);
+                let at = along[..self.n].iter().fold(0.0, |sum, a| sum + a.at(mid));
+                if at < d {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
             }
         }
         self.crossing(0.5 * (lo + hi), None).1
@@ -791,5 +850,102 @@ mod tests {
         }
         eprintln!("{checked} starts checked, {detours} of them detours");
         assert!(checked >= 150 && detours >= 10, "{checked} checked, {detours} detours");
+    }
+
+    /// The bisection as it was written before [`Along`] and the shortcut at d = 0: every piece's
+    /// distance from its own fields at every step.
+    fn reference_cost(legs: &Legs, d: f64) -> f64 {
+        fn along(p: &Piece, c: f64) -> f64 {
+            if p.len == 0.0 {
+                return 0.0;
+            }
+            if p.is_flat() {
+                let s = libm::sqrt((p.mu0 * p.mu0 - c * c).max(0.0));
+                if s == 0.0 {
+                    return if c == 0.0 { 0.0 } else { f64::INFINITY };
+                }
+                return p.len * c / s;
+            }
+            let (ml, mh, slope) = p.sloped();
+            let lr = |m: f64| libm::log(m + libm::sqrt((m * m - c * c).max(0.0)));
+            if c > 0.0 {
+                c / slope * (lr(mh) - lr(ml))
+            } else {
+                0.0
+            }
+        }
+        let pieces = &legs.pieces[..legs.n];
+        let m = pieces.iter().map(|p| p.mu0.min(p.mu1)).fold(f64::INFINITY, f64::min);
+        if !m.is_finite() {
+            return 0.0;
+        }
+        let lane: f64 = pieces.iter().filter(|p| p.is_flat() && p.mu0 <= m).map(|p| p.len).sum();
+        if lane == 0.0 {
+            let (par, cost) = legs.crossing(m, Some(m));
+            if d >= par {
+                return m * (d - par) + cost;
+            }
+        }
+        let (mut lo, mut hi) = (0.0, m);
+        for _ in 0..48 {
+            let mid = 0.5 * (lo + hi);
+            let at = pieces.iter().fold(0.0, |sum, p| sum + along(p, mid));
+            if at < d {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        legs.crossing(0.5 * (lo + hi), None).1
+    }
+
+    #[test]
+    fn the_bisection_gives_the_bits_of_its_plain_form() {
+        // Paths across floors of every kind (one mu, either band rough, thin and wide straddles),
+        // from anywhere to anywhere across the bands, at distances along the line of 0 (a sixth of
+        // the paths in training) to far beyond the lane's: the same bits as the plain bisection.
+        let mut rng = crate::math::SeededRng::seed_from_u64(23);
+        let r =
+            |rng: &mut crate::math::SeededRng, lo: f64, hi: f64| lo + (hi - lo) * crate::math::uniform(rng);
+        let (mut bisected, mut at_zero) = (0, 0);
+        for case in 0..4000 {
+            let uniform = case % 10 == 0;
+            let below = r(&mut rng, 0.05, 1.0);
+            let above = if uniform { below } else { r(&mut rng, 0.05, 1.0) };
+            let e = if case % 7 == 0 { 1e-9 } else { r(&mut rng, 0.05, 0.7) };
+            let medium = Medium { below, above, e, off: 0.0, n: DVec2::Y, lo: -2.5, hi: 2.5 };
+            let (a, b) = (r(&mut rng, -2.5, 2.5), r(&mut rng, -2.5, 2.5));
+            let mut legs = Legs::default();
+            if case % 5 == 0 {
+                let lane = r(&mut rng, -2.5, 2.5);
+                medium.push_path(&mut legs, a, lane);
+                medium.push_path(&mut legs, lane, b);
+            } else {
+                medium.push_path(&mut legs, a, b);
+            }
+            let d = match case % 6 {
+                0 => 0.0,
+                1 => r(&mut rng, 0.0, 1e-6),
+                _ => r(&mut rng, 0.0, 6.0),
+            };
+            let (got, want) = (legs.cost(d), reference_cost(&legs, d));
+            assert_eq!(got.to_bits(), want.to_bits(), "case {case}: {got} against {want} at d = {d}");
+            for p in &legs.pieces[..legs.n] {
+                let c = r(&mut rng, 0.0, p.mu0.min(p.mu1));
+                assert_eq!(p.along(c).to_bits(), {
+                    let mut one = Legs::default();
+                    one.push(*p);
+                    one.crossing(c, None).0.to_bits()
+                });
+            }
+            let m = legs.pieces[..legs.n].iter().map(|p| p.mu0.min(p.mu1)).fold(f64::INFINITY, f64::min);
+            let lane: f64 =
+                legs.pieces[..legs.n].iter().filter(|p| p.is_flat() && p.mu0 <= m).map(|p| p.len).sum();
+            if lane > 0.0 || d < legs.crossing(m, Some(m)).0 {
+                bisected += 1;
+                at_zero += (d == 0.0) as u32;
+            }
+        }
+        assert!(bisected > 2000 && at_zero > 300, "{bisected} bisected, {at_zero} of them at d = 0");
     }
 }
