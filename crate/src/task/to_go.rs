@@ -592,10 +592,10 @@ impl Legs {
         // Bisection on c in [0, m): the distance along the line grows with c.
         let (mut lo, mut hi) = (0.0, m);
         if d == 0.0 {
-            // Every piece's distance is at least 0 (a sloped piece's logarithms are of ends at
-            // least 1e-12 apart, is_flat's bound, far beyond log's error), so `along < d` never
-            // holds: the bisection's steps are its halvings of hi (a sixth of the paths the
-            // scene-descent training solves; the same bits).
+            // Every piece's distance is at least 0 (a sloped piece's two mu differ by more than
+            // 1e-12 of mu, is_flat's bound, so its logarithms differ by far more than log's
+            // error), so `along < d` never holds: the bisection's steps are its halvings of hi
+            // (a sixth of the paths the scene-descent training solves; the same bits).
             for _ in 0..48 {
                 hi = 0.5 * (lo + hi);
             }
