@@ -314,6 +314,42 @@ test('a scene outside the physics-aware policy\'s distribution is refused, sayin
   assert.equal(plain.drag('box', light, c[0], c[1] + 1.35), null);
 });
 
+test('the scene-no-mass observation: the same start whatever the boxes weigh, the frames before it after it', () => {
+  const run = (masses) => {
+    const env = new wasm.Env('mass', { observation: 'scene-no-mass', masses, startNoise: 0 });
+    try {
+      const names = env.observationNames();
+      const first = Array.from(env.reset(3, 0));
+      // Turn towards the box at y = +0.7 and push it: each step's frames are the last's, moved
+      // back one, and the step energy is the step's.
+      const frame = names.length / 4;
+      let [obs, pushed] = [first, 0];
+      for (let k = 0; k < 30; k++) {
+        const s = env.step(k < 4 ? 1 : 0);
+        const next = Array.from(env.observation());
+        assert.deepEqual(next.slice(frame), obs.slice(0, 3 * frame), `step ${k + 1}`);
+        assert.equal(next[names.indexOf('budget.step_energy')], Math.fround(s.info.pushingEnergy));
+        if (s.info.pushingEnergy > 0) pushed++;
+        obs = next;
+        if (s.terminated || s.truncated) break;
+      }
+      assert.ok(pushed >= 10, `pushed in ${pushed} steps`);
+      return { names, first };
+    } finally {
+      env.free();
+    }
+  };
+  const light = run([10, 50]);
+  const heavy = run([50, 10]);
+  const frame = light.names.length / 4;
+  assert.equal(light.names.length, 4 * (17 + 2 * 7));
+  assert.equal(light.names[frame], 't-1.robot.x');
+  assert.ok(light.names.every((n) => !n.includes('mass')), light.names.join(' '));
+  assert.deepEqual(light.first, heavy.first);
+  assert.deepEqual(light.first.slice(3 * frame), light.first.slice(0, frame));
+  assert.throws(() => new wasm.Env('mass', { observation: 'scene-no-masses' }), /expected one of .*`scene-no-mass`/);
+});
+
 test('fixedScene is the start the env plays: rebuilt from it, the env starts where it did', () => {
   for (const task of ['friction', 'mass', 'mass-near']) {
     const env = new wasm.Env(task, { startNoise: 0.05 });

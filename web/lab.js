@@ -153,7 +153,7 @@ export class Entry {
     this.budget = this.policy.budget();
     const cfg = this.policy.taskConfig();
     this.frame = (cfg && cfg.observation) || 'world';
-    this.aware = this.frame === 'scene' || this.frame === 'scene-descent';
+    this.aware = this.frame.startsWith('scene');
     this.tasks = tasks || [this.task];
     this.label = label;
     this.description = description;

@@ -246,6 +246,71 @@ fn the_descent_observation_points_the_way_that_costs_least() {
 }
 
 #[test]
+fn the_no_mass_observation_withholds_the_masses_and_keeps_the_last_frames() {
+    use pushwork::env::NO_MASS_FRAMES;
+    // The paper's mass layout (10 kg at y = 0.7, 50 kg at y = -0.7) and the same with the masses
+    // swapped, pushed by the same actions.
+    let run = |masses: (f64, f64), budget: BudgetRule| {
+        let mut cfg = TaskConfig::mass().only_configuration(0).unwrap();
+        cfg.observation = ObservationFrame::SceneNoMass;
+        cfg.start_noise = 0.0;
+        cfg.budget = budget;
+        (cfg.boxes[0].mass, cfg.boxes[1].mass) = masses;
+        let mut env = Env::new(cfg, CostVariant::None).unwrap();
+        let mut frames = vec![env.reset(0).unwrap().to_vec()];
+        let mut energies = vec![0.0];
+        for k in 0..60 {
+            // Turn towards the 10 kg box's side, then push ahead.
+            let s = env.step(if k < 4 { 1 } else { 0 }).unwrap();
+            energies.push(s.info.pushing_energy);
+            frames.push(s.obs.to_vec());
+            if s.terminated || s.truncated {
+                break;
+            }
+        }
+        (env, frames, energies)
+    };
+    let (env, light_first, energies) = run((10.0, 50.0), BudgetRule::None);
+    let names = env.observation_names();
+    assert_eq!(names, observation_names(env.config()));
+    assert_eq!(names.len(), env.observation_size());
+    let frame = names.len() / NO_MASS_FRAMES;
+    assert_eq!(frame, 17 + 2 * 7);
+    assert_eq!(names[frame], "t-1.robot.x");
+    assert!(names.iter().all(|n| !n.contains("mass") && !n.contains("factor") && !n.contains("fit")));
+    let at = |obs: &[f32], name: &str| obs[names.iter().position(|n| n == name).unwrap()];
+    // The start's frames are copies of its own; each later one is the step before's, moved back.
+    let first = &light_first[0];
+    for k in 1..NO_MASS_FRAMES {
+        assert_eq!(first[..frame], first[k * frame..(k + 1) * frame]);
+    }
+    let pushed = energies.iter().filter(|&&e| e > 0.0).count();
+    assert!(pushed >= 10, "the robot pushed a box in {pushed} steps");
+    for (t, w) in light_first.windows(2).enumerate() {
+        assert_eq!(w[1][frame..], w[0][..(NO_MASS_FRAMES - 1) * frame], "step {}", t + 1);
+        assert_eq!(at(&w[1], "budget.step_energy"), energies[t + 1] as f32);
+        assert_eq!((at(&w[1], "budget.on"), at(&w[1], "budget.left_kj")), (0.0, 0.0));
+    }
+    // Boxes in the scene's order: box 0 is the box at y = 0.7 whatever it weighs, and at the start
+    // nothing tells the masses apart.
+    let (_, heavy_first, heavy_energies) = run((50.0, 10.0), BudgetRule::None);
+    assert_eq!(light_first[0], heavy_first[0]);
+    // They show in what pushing costs: the same push costs five times more with 50 kg there.
+    let (e_light, e_heavy): (f64, f64) = (energies.iter().sum(), heavy_energies.iter().sum());
+    assert!(e_heavy > 3.0 * e_light, "{e_heavy} J against {e_light} J");
+    // With a budget: the budget left in kJ.
+    let (env, frames, energies) = run((10.0, 50.0), BudgetRule::Joules { joules: 500.0 });
+    let mut spent = 0.0;
+    for (obs, e) in frames.iter().zip(&energies) {
+        spent += e;
+        assert_eq!(at(obs, "budget.on"), 1.0);
+        assert!((at(obs, "budget.left_kj") as f64 - 1e-3 * (500.0 - spent)).abs() < 1e-6);
+    }
+    assert!(env.obs().iter().all(|v| v.is_finite()));
+    assert_eq!(ObservationFrame::parse("scene-no-mass").unwrap(), ObservationFrame::SceneNoMass);
+}
+
+#[test]
 fn drawn_layouts_draw_a_scene_per_reset() {
     let mut cfg = TaskConfig::friction();
     cfg.layout = Layout::Drawn { scenes: SceneDistribution::friction() };

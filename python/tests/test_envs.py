@@ -239,3 +239,32 @@ def test_a_physics_aware_policy_plays_its_own_env_and_keeps_to_a_budget_given_in
     assert terminated and info["over_budget"] and info["case"] == "over-budget", info
     assert reward <= -100 + 1e-6
     assert tight.summary()["pushing_energy"] > 0.5
+
+
+def test_the_no_mass_observation_is_a_scene_observation_without_the_masses():
+    # `scene-no-mass`: four frames of the scene less the masses (and the ratios that tell them),
+    # bounded as every scene observation is, and the same at the start whatever the boxes weigh.
+    firsts = []
+    for masses in ((10.0, 50.0), (50.0, 10.0)):
+        cfg = pushwork.task_config("mass")
+        cfg["observation"] = "scene-no-mass"
+        cfg["start_noise"] = 0.0
+        for box, m in zip(cfg["boxes"], masses):
+            box["mass"] = m
+        env = pushwork.PushEnv(config=cfg, cost="none")
+        assert env.observation_space.shape == (4 * (17 + 2 * 7),)
+        assert env.observation_space.high[0] == pushwork.envs.SCENE_BOUND
+        with _no_warning():
+            check_env(env, skip_render_check=True)
+        obs, _ = env.reset(seed=3, options={"configuration": 0})
+        assert env.observation_space.contains(obs)
+        firsts.append(obs)
+        energies = []
+        for _ in range(30):
+            obs, _, terminated, truncated, info = env.step(0)
+            energies.append(info["pushing_energy"])
+            if terminated or truncated:
+                break
+        # The last frame's step energy is the step's.
+        assert obs[16] == np.float32(energies[-1])
+    np.testing.assert_array_equal(firsts[0], firsts[1])

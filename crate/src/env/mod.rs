@@ -13,7 +13,7 @@ mod vec_env;
 pub use self::cartpole::{CartPole, MAX_STEPS};
 pub use self::digest::rollout_digest;
 pub use self::info::{Info, RewardCase, Step};
-pub use self::pushing::{observation_names, observation_size, Env, BUDGET_RATIO_CAP};
+pub use self::pushing::{observation_names, observation_size, Env, BUDGET_RATIO_CAP, NO_MASS_FRAMES};
 pub use self::recorder::{EpisodeSummary, Recorder};
 pub use self::vec_env::VecEnv;
 

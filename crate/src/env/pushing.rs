@@ -31,6 +31,15 @@ const BUDGET_PART: [&str; 3] = ["on", "factor", "slack"];
 const BOX_REGION_PART: [&str; 10] = ["x", "y", "cos", "sin", "mass", "side", "mu", "goal_x", "goal_y", "fit"];
 const BOX_CIRCLE_PART: [&str; 9] = ["x", "y", "cos", "sin", "mass", "side", "mu", "to_edge", "fit"];
 const DESCENT_PART: [&str; 2] = ["descent_x", "descent_y"];
+/// The budget and the box components of `scene-no-mass`: those of `scene` less each one that
+/// tells a mass (the mass itself, and the ratios over least energies, which the masses set).
+const NO_MASS_BUDGET_PART: [&str; 3] = ["on", "left_kj", "step_energy"];
+const NO_MASS_BOX_REGION_PART: [&str; 8] = ["x", "y", "cos", "sin", "side", "mu", "goal_x", "goal_y"];
+const NO_MASS_BOX_CIRCLE_PART: [&str; 7] = ["x", "y", "cos", "sin", "side", "mu", "to_edge"];
+
+/// The frames of a `scene-no-mass` observation: this step's and the three before it (0.4 s of
+/// the robot's motion and of the energy each step cost, from which a box's mass shows).
+pub const NO_MASS_FRAMES: usize = 4;
 
 /// The step (m) of the finite differences that give a box's direction of steepest descent.
 const DESCENT_STEP: f64 = 1e-3;
@@ -71,6 +80,13 @@ pub const BUDGET_RATIO_CAP: f64 = 4.0;
 ///   after each box's components the unit vector (robot's frame) of steepest descent of its least
 ///   energy still needed (zero once it needs none): the way to push it that costs least from where
 ///   it is, which across friction bands is not the way to the goal.
+/// * `scene-no-mass` (4 frames of 18 + 8 for one box in a goal region, 17 + 7n for a circle): the
+///   masses withheld. A frame is `scene` without each box's mass and budget ratio, the budget
+///   part being 1 with a budget (else 0), the budget left in kJ (0 without one) and the pushing
+///   energy of the last step (J, with or without a budget); boxes come in the scene's order, not
+///   lightest first. The frame of this step comes first, then those of the [`NO_MASS_FRAMES`] - 1
+///   steps before (copies of the first at the start), so that the mass of a pushed box shows in
+///   how the robot slows and what each step costs.
 ///
 /// ## Rewards
 /// The paper's equations ([`RewardRule`]), the terms by name in [`Info`]: friction, R = 10 on
@@ -131,6 +147,8 @@ pub struct Env {
     /// Each box's direction of steepest descent of its least energy still needed (world frame,
     /// unit or zero), solved with it in the `scene-descent` observation.
     box_descent: [DVec2; MAX_BOXES],
+    /// The pushing energy of the last step (J; 0 at the start), which `scene-no-mass` observes.
+    last_pushing: f64,
 }
 
 impl Env {
@@ -168,6 +186,7 @@ impl Env {
             to_go_stale: false,
             keep_to_go: false,
             box_descent: [DVec2::ZERO; MAX_BOXES],
+            last_pushing: 0.0,
         };
         env.keep_to_go = env.cfg.observation == ObservationFrame::SceneDescent;
         env.heaviest = *env.order.last().unwrap_or(&0);
@@ -395,7 +414,15 @@ impl Env {
         s.rough_path = if self.cfg.floor.is_banded() { 0.0 } else { f64::NAN };
         s.least_energy = self.least;
         s.budget = self.budget;
+        self.last_pushing = 0.0;
         self.write_obs();
+        if self.cfg.observation == ObservationFrame::SceneNoMass {
+            // The steps before the start: copies of its frame.
+            let frame = self.obs.len() / NO_MASS_FRAMES;
+            for k in 1..NO_MASS_FRAMES {
+                self.obs.copy_within(..frame, k * frame);
+            }
+        }
         self.record_positions();
         self.digest = Fnv1a::default();
         self.digest.add_f32s(&self.obs);
@@ -410,7 +437,9 @@ impl Env {
                 w.write_poses(&self.order, &mut self.obs);
                 self.turn_into_robot_frame();
             }
-            ObservationFrame::Scene | ObservationFrame::SceneDescent => self.write_scene_obs(),
+            ObservationFrame::Scene | ObservationFrame::SceneDescent | ObservationFrame::SceneNoMass => {
+                self.write_scene_obs()
+            }
         }
     }
 
@@ -488,7 +517,15 @@ impl Env {
         let cap = BUDGET_RATIO_CAP;
         let ratio = |joules: f64, of: f64| if of > 1e-9 { (joules / of).clamp(0.0, cap) } else { cap };
         let left = self.budget.map(|b| b - self.episode_energy.pushing);
+        let no_mass = cfg.observation == ObservationFrame::SceneNoMass;
         match (self.budget, left) {
+            _ if no_mass => {
+                for x in
+                    [left.map_or(0.0, |_| 1.0), left.map_or(0.0, |l| 1e-3 * l.max(0.0)), self.last_pushing]
+                {
+                    put(x);
+                }
+            }
             (Some(b), Some(l)) => {
                 for x in [1.0, ratio(b, self.least), ratio(l, self.to_go)] {
                     put(x);
@@ -500,22 +537,21 @@ impl Env {
                 }
             }
         }
-        for &i in &self.order {
+        let scene_order: [usize; MAX_BOXES] = core::array::from_fn(|i| i);
+        let order = if no_mass { &scene_order[..cfg.boxes.len()] } else { &self.order[..] };
+        for &i in order {
             let (p, a) = w.box_pose(i);
             let fp = w.footprint(i);
             let q = local(p);
             let rel = a - heading;
-            for x in [
-                q.x,
-                q.y,
-                libm::cos(rel),
-                libm::sin(rel),
-                cfg.boxes[i].mass,
-                sign * floor.side(p),
-                floor.mean_mu(&fp),
-            ] {
+            for x in [q.x, q.y, libm::cos(rel), libm::sin(rel)] {
                 put(x);
             }
+            if !no_mass {
+                put(cfg.boxes[i].mass);
+            }
+            put(sign * floor.side(p));
+            put(floor.mean_mu(&fp));
             match cfg.goal {
                 Goal::Region { region } => {
                     let near = DVec2::new(
@@ -528,7 +564,9 @@ impl Env {
                 }
                 Goal::LeaveCircle { radius, .. } => put(radius - (p - cfg.circle_centre()).length()),
             }
-            put(left.map_or(cap, |l| ratio(l, self.box_to_go[i])));
+            if !no_mass {
+                put(left.map_or(cap, |l| ratio(l, self.box_to_go[i])));
+            }
             if cfg.observation == ObservationFrame::SceneDescent {
                 let d = turn(self.box_descent[i]);
                 put(d.x);
@@ -613,6 +651,7 @@ impl Env {
         let terminated = success || collided_out || over_budget;
         let truncated = !terminated && self.steps >= self.cfg.max_steps;
         self.over = terminated || truncated;
+        self.last_pushing = m.energy.pushing;
         self.record(&r, success, collided_out, if success { pushed_out } else { None });
         self.recorder.summary.over_budget = over_budget;
         let info = Info {
@@ -743,6 +782,11 @@ impl Env {
 
     /// Phase 4: the observation, the recorder's paths and summary, and the digest.
     fn record(&mut self, r: &Rewarded, success: bool, collided_out: bool, pushed_out: Option<usize>) {
+        if self.cfg.observation == ObservationFrame::SceneNoMass {
+            // Each frame one step older; the oldest drops out.
+            let frame = self.obs.len() / NO_MASS_FRAMES;
+            self.obs.copy_within(..(NO_MASS_FRAMES - 1) * frame, frame);
+        }
         self.write_obs();
         self.record_positions();
         self.digest.add_f32s(&self.obs);
@@ -779,11 +823,20 @@ pub fn observation_size(cfg: &TaskConfig) -> usize {
                 if cfg.observation == ObservationFrame::SceneDescent { DESCENT_PART.len() } else { 0 };
             ROBOT_PART.len() + goal + FLOOR_PART.len() + BUDGET_PART.len() + n * (per_box + descent)
         }
+        ObservationFrame::SceneNoMass => {
+            let (goal, per_box) = match cfg.goal {
+                Goal::Region { .. } => (REGION_PART.len(), NO_MASS_BOX_REGION_PART.len()),
+                Goal::LeaveCircle { .. } => (CIRCLE_PART.len(), NO_MASS_BOX_CIRCLE_PART.len()),
+            };
+            NO_MASS_FRAMES
+                * (ROBOT_PART.len() + goal + FLOOR_PART.len() + NO_MASS_BUDGET_PART.len() + n * per_box)
+        }
     }
 }
 
 /// The names of a task's observation components, in order: `part.component`, boxes numbered by
-/// observation slot (lightest first).
+/// observation slot (lightest first; in `scene-no-mass` the scene's order, each earlier frame's
+/// names prefixed `t-k.`).
 pub fn observation_names(cfg: &TaskConfig) -> Vec<String> {
     let n = cfg.boxes.len();
     let mut names = vec![];
@@ -805,6 +858,27 @@ pub fn observation_names(cfg: &TaskConfig) -> Vec<String> {
                 part(&format!("box{i}"), if region { &BOX_REGION_PART } else { &BOX_CIRCLE_PART });
                 if cfg.observation == ObservationFrame::SceneDescent {
                     part(&format!("box{i}"), &DESCENT_PART);
+                }
+            }
+        }
+        ObservationFrame::SceneNoMass => {
+            let region = matches!(cfg.goal, Goal::Region { .. });
+            part("robot", &ROBOT_PART);
+            part("goal", if region { &REGION_PART } else { &CIRCLE_PART });
+            part("floor", &FLOOR_PART);
+            part("budget", &NO_MASS_BUDGET_PART);
+            for i in 0..n {
+                part(
+                    &format!("box{i}"),
+                    if region { &NO_MASS_BOX_REGION_PART } else { &NO_MASS_BOX_CIRCLE_PART },
+                );
+            }
+            // The frames of the steps before: `t-1.robot.x` and so on.
+            let frame = names.len();
+            for k in 1..NO_MASS_FRAMES {
+                for j in 0..frame {
+                    let name = format!("t-{k}.{}", names[j]);
+                    names.push(name);
                 }
             }
         }

@@ -335,15 +335,22 @@ pub enum ObservationFrame {
     /// The scene observation and, per box, the direction of steepest descent of its least energy
     /// to go, in the robot's frame: the way to push it that costs least from where it is.
     SceneDescent,
+    /// The scene observation with the masses withheld, for a robot that must infer them from how
+    /// a box responds: no mass, no budget ratio (each is over a least energy, which the masses
+    /// set), the budget left in kJ and the last step's pushing energy instead, boxes in the
+    /// scene's order (not lightest first), and the frames of the last few steps
+    /// ([`crate::env`] lists every component).
+    SceneNoMass,
 }
 
 impl ObservationFrame {
     /// Every frame.
-    pub const ALL: [ObservationFrame; 4] = [
+    pub const ALL: [ObservationFrame; 5] = [
         ObservationFrame::World,
         ObservationFrame::Robot,
         ObservationFrame::Scene,
         ObservationFrame::SceneDescent,
+        ObservationFrame::SceneNoMass,
     ];
 
     /// The name used on the command line and in files.
@@ -353,12 +360,16 @@ impl ObservationFrame {
             ObservationFrame::Robot => "robot",
             ObservationFrame::Scene => "scene",
             ObservationFrame::SceneDescent => "scene-descent",
+            ObservationFrame::SceneNoMass => "scene-no-mass",
         }
     }
 
     /// Whether it is a scene observation (the frame of the physics-aware policies).
     pub fn sees_scene(self) -> bool {
-        matches!(self, ObservationFrame::Scene | ObservationFrame::SceneDescent)
+        matches!(
+            self,
+            ObservationFrame::Scene | ObservationFrame::SceneDescent | ObservationFrame::SceneNoMass
+        )
     }
 
     /// Parses a name of [`ObservationFrame::name`].

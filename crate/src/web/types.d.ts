@@ -8,7 +8,7 @@ export type Drive = "fetch" | "servo";
 /** The frame of the observation. */
 /** "scene": the physics a robot could sense or be told (the floor, the masses, the goal, the
  * budget), in the robot's frame; `env.observationNames()` names each component. */
-export type ObservationFrame = "world" | "robot" | "scene" | "scene-descent";
+export type ObservationFrame = "world" | "robot" | "scene" | "scene-descent" | "scene-no-mass";
 /** The tasks `new Env(task)` and recipes name. */
 export type TaskName = "friction" | "mass" | "mass-near";
 /** Which case of the paper's reward a step fell into. */

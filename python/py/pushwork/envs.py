@@ -26,9 +26,9 @@ RESET_OPTIONS = ("task", "config", "edits", "cost", "configuration")
 
 def observation_space(size: int, frame: str = "world") -> spaces.Box:
     """The observation space of `size` values (see `PushEnv`, "Observation Space"): poses within
-    their bounds, or, for a scene observation (`frame` "scene" or "scene-descent"), every value
-    within +-`SCENE_BOUND` (masses, mu, distances and the budget's ratios)."""
-    if frame in ("scene", "scene-descent"):
+    their bounds, or, for a scene observation (`frame` "scene", "scene-descent" or "scene-no-mass"),
+    every value within +-`SCENE_BOUND` (masses, mu, distances, energies and the budget's ratios)."""
+    if frame.startswith("scene"):
         return spaces.Box(low=-SCENE_BOUND, high=SCENE_BOUND, shape=(size,), dtype=np.float32)
     low = np.tile(np.array([-POSITION_BOUND, -POSITION_BOUND, -1.0, -1.0], dtype=np.float32), size // 4)
     return spaces.Box(low=low, high=-low, dtype=np.float32)
