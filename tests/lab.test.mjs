@@ -342,7 +342,7 @@ test('the scene-no-mass observation: the same start whatever the boxes weigh, th
   const light = run([10, 50]);
   const heavy = run([50, 10]);
   const frame = light.names.length / 4;
-  assert.equal(light.names.length, 4 * (17 + 2 * 7));
+  assert.equal(light.names.length, 4 * (18 + 2 * 7));
   assert.equal(light.names[frame], 't-1.robot.x');
   assert.ok(light.names.every((n) => !n.includes('mass')), light.names.join(' '));
   assert.deepEqual(light.first, heavy.first);

@@ -275,9 +275,9 @@ fn the_no_mass_observation_withholds_the_masses_and_keeps_the_last_frames() {
     assert_eq!(names, observation_names(env.config()));
     assert_eq!(names.len(), env.observation_size());
     let frame = names.len() / NO_MASS_FRAMES;
-    assert_eq!(frame, 17 + 2 * 7);
+    assert_eq!(frame, 18 + 2 * 7);
     assert_eq!(names[frame], "t-1.robot.x");
-    assert!(names.iter().all(|n| !n.contains("mass") && !n.contains("factor") && !n.contains("fit")));
+    assert!(names.iter().all(|n| !n.contains("mass") && !n.contains("slack") && !n.contains("fit")));
     let at = |obs: &[f32], name: &str| obs[names.iter().position(|n| n == name).unwrap()];
     // The start's frames are copies of its own; each later one is the step before's, moved back.
     let first = &light_first[0];
@@ -289,7 +289,7 @@ fn the_no_mass_observation_withholds_the_masses_and_keeps_the_last_frames() {
     for (t, w) in light_first.windows(2).enumerate() {
         assert_eq!(w[1][frame..], w[0][..(NO_MASS_FRAMES - 1) * frame], "step {}", t + 1);
         assert_eq!(at(&w[1], "budget.step_energy"), energies[t + 1] as f32);
-        assert_eq!((at(&w[1], "budget.on"), at(&w[1], "budget.left_kj")), (0.0, 0.0));
+        assert_eq!((at(&w[1], "budget.on"), at(&w[1], "budget.factor")), (0.0, 4.0));
     }
     // Boxes in the scene's order: box 0 is the box at y = 0.7 whatever it weighs, and at the start
     // nothing tells the masses apart.
@@ -298,15 +298,27 @@ fn the_no_mass_observation_withholds_the_masses_and_keeps_the_last_frames() {
     // They show in what pushing costs: the same push costs five times more with 50 kg there.
     let (e_light, e_heavy): (f64, f64) = (energies.iter().sum(), heavy_energies.iter().sum());
     assert!(e_heavy > 3.0 * e_light, "{e_heavy} J against {e_light} J");
-    // With a budget: the budget left in kJ.
-    let (env, frames, energies) = run((10.0, 50.0), BudgetRule::Joules { joules: 500.0 });
+    // With a budget: its factor and the energy spent so far (kJ).
+    let (env, frames, energies) = run((10.0, 50.0), BudgetRule::Factor { factor: 2.0 });
     let mut spent = 0.0;
     for (obs, e) in frames.iter().zip(&energies) {
         spent += e;
-        assert_eq!(at(obs, "budget.on"), 1.0);
-        assert!((at(obs, "budget.left_kj") as f64 - 1e-3 * (500.0 - spent)).abs() < 1e-6);
+        assert_eq!((at(obs, "budget.on"), at(obs, "budget.factor")), (1.0, 2.0));
+        assert!((at(obs, "budget.spent_kj") as f64 - 1e-3 * spent).abs() < 1e-6);
     }
     assert!(env.obs().iter().all(|v| v.is_finite()));
+    // A budget of a factor of the least energy does not tell the masses either (its joules would:
+    // twice the 10 kg box's least energy, or twice the 20 kg box's), nor does setting it after
+    // the reset leave the start's frames apart.
+    let start = |masses: (f64, f64)| run(masses, BudgetRule::Factor { factor: 2.0 }).1[0].clone();
+    assert_eq!(start((10.0, 50.0)), start((20.0, 50.0)));
+    let mut cfg = TaskConfig::mass().only_configuration(0).unwrap();
+    cfg.observation = ObservationFrame::SceneNoMass;
+    cfg.start_noise = 0.0;
+    let mut env = Env::new(cfg, CostVariant::None).unwrap();
+    env.reset(0).unwrap();
+    env.set_budget(BudgetRule::Factor { factor: 2.0 }).unwrap();
+    assert_eq!(env.obs(), &start((10.0, 50.0))[..]);
     assert_eq!(ObservationFrame::parse("scene-no-mass").unwrap(), ObservationFrame::SceneNoMass);
 }
 

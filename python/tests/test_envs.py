@@ -252,7 +252,7 @@ def test_the_no_mass_observation_is_a_scene_observation_without_the_masses():
         for box, m in zip(cfg["boxes"], masses):
             box["mass"] = m
         env = pushwork.PushEnv(config=cfg, cost="none")
-        assert env.observation_space.shape == (4 * (17 + 2 * 7),)
+        assert env.observation_space.shape == (4 * (18 + 2 * 7),)
         assert env.observation_space.high[0] == pushwork.envs.SCENE_BOUND
         with _no_warning():
             check_env(env, skip_render_check=True)
@@ -260,11 +260,13 @@ def test_the_no_mass_observation_is_a_scene_observation_without_the_masses():
         assert env.observation_space.contains(obs)
         firsts.append(obs)
         energies = []
-        for _ in range(30):
-            obs, _, terminated, truncated, info = env.step(0)
+        for k in range(30):
+            # Turn towards the box at y = +0.7, then push it.
+            obs, _, terminated, truncated, info = env.step(1 if k < 4 else 0)
             energies.append(info["pushing_energy"])
             if terminated or truncated:
                 break
-        # The last frame's step energy is the step's.
-        assert obs[16] == np.float32(energies[-1])
+        # The last frame's step energy is the step's, and the robot pushed a box.
+        assert obs[17] == np.float32(energies[-1])
+        assert max(energies) > 0
     np.testing.assert_array_equal(firsts[0], firsts[1])

@@ -118,3 +118,16 @@ def test_gil_is_released_while_stepping():
     t.join()
     # With the GIL held the spinning thread could not run at all during the call.
     assert during > 1000, (during, elapsed)
+
+
+@pytest.mark.parametrize("frame", ["scene", "scene-no-mass"])
+def test_a_scene_observation_has_the_single_envs_space(frame):
+    # The vector env's space is the single env's, for every frame (it was the pose bounds tiled by
+    # fours whatever the frame: 32 values for the mass task's 35 of `scene`).
+    v = pushwork.PushVectorEnv(2, task="mass", edits={"observation": frame})
+    single = pushwork.PushEnv(task="mass", edits={"observation": frame})
+    assert v.single_observation_space == single.observation_space
+    obs, _ = v.reset(seed=4)
+    assert obs.shape == (2, single.observation_space.shape[0])
+    assert all(v.single_observation_space.contains(o) for o in obs)
+    v.close()

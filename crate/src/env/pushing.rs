@@ -32,8 +32,11 @@ const BOX_REGION_PART: [&str; 10] = ["x", "y", "cos", "sin", "mass", "side", "mu
 const BOX_CIRCLE_PART: [&str; 9] = ["x", "y", "cos", "sin", "mass", "side", "mu", "to_edge", "fit"];
 const DESCENT_PART: [&str; 2] = ["descent_x", "descent_y"];
 /// The budget and the box components of `scene-no-mass`: those of `scene` less each one that
-/// tells a mass (the mass itself, and the ratios over least energies, which the masses set).
-const NO_MASS_BUDGET_PART: [&str; 3] = ["on", "left_kj", "step_energy"];
+/// tells a mass (the mass itself, and what is over a least energy still needed, which the masses
+/// set), and what the robot felt: the energy spent so far (kJ) and the last step's (J). The
+/// budget left is not among them: a budget drawn as a factor of the scene's least energy puts
+/// the masses into its joules.
+const NO_MASS_BUDGET_PART: [&str; 4] = ["on", "factor", "spent_kj", "step_energy"];
 const NO_MASS_BOX_REGION_PART: [&str; 8] = ["x", "y", "cos", "sin", "side", "mu", "goal_x", "goal_y"];
 const NO_MASS_BOX_CIRCLE_PART: [&str; 7] = ["x", "y", "cos", "sin", "side", "mu", "to_edge"];
 
@@ -43,6 +46,10 @@ pub const NO_MASS_FRAMES: usize = 4;
 
 /// The step (m) of the finite differences that give a box's direction of steepest descent.
 const DESCENT_STEP: f64 = 1e-3;
+
+/// The most components one frame of a scene observation has (`scene-descent` with a goal region
+/// and [`MAX_BOXES`] boxes).
+const SCENE_OBS_MAX: usize = 18 + 12 * MAX_BOXES;
 
 /// Budget ratios in the observation are clipped to [0, this] (and are this without a budget).
 pub const BUDGET_RATIO_CAP: f64 = 4.0;
@@ -80,11 +87,12 @@ pub const BUDGET_RATIO_CAP: f64 = 4.0;
 ///   after each box's components the unit vector (robot's frame) of steepest descent of its least
 ///   energy still needed (zero once it needs none): the way to push it that costs least from where
 ///   it is, which across friction bands is not the way to the goal.
-/// * `scene-no-mass` (4 frames of 18 + 8 for one box in a goal region, 17 + 7n for a circle): the
+/// * `scene-no-mass` (4 frames of 19 + 8 for one box in a goal region, 18 + 7n for a circle): the
 ///   masses withheld. A frame is `scene` without each box's mass and budget ratio, the budget
-///   part being 1 with a budget (else 0), the budget left in kJ (0 without one) and the pushing
-///   energy of the last step (J, with or without a budget); boxes come in the scene's order, not
-///   lightest first. The frame of this step comes first, then those of the [`NO_MASS_FRAMES`] - 1
+///   part being 1 with a budget (else 0), the budget over the scene's least energy at the start
+///   (as `scene`'s: the factor a budget rule of factors draws, which no mass sets; a budget in
+///   joules is over a least energy the masses set), the pushing energy spent so far (kJ) and
+///   that of the last step (J); boxes come in the scene's order, not lightest first. The frame of this step comes first, then those of the [`NO_MASS_FRAMES`] - 1
 ///   steps before (copies of the first at the start), so that the mass of a pushed box shows in
 ///   how the robot slows and what each step costs.
 ///
@@ -256,6 +264,9 @@ impl Env {
                 self.update_to_go();
             }
             self.write_obs();
+            if self.steps == 0 {
+                self.fill_history();
+            }
         }
         Ok(())
     }
@@ -416,17 +427,21 @@ impl Env {
         s.budget = self.budget;
         self.last_pushing = 0.0;
         self.write_obs();
+        self.fill_history();
+        self.record_positions();
+        self.digest = Fnv1a::default();
+        self.digest.add_f32s(&self.obs);
+        Ok(&self.obs)
+    }
+
+    /// `scene-no-mass`'s frames of the steps before the start: copies of its own.
+    fn fill_history(&mut self) {
         if self.cfg.observation == ObservationFrame::SceneNoMass {
-            // The steps before the start: copies of its frame.
             let frame = self.obs.len() / NO_MASS_FRAMES;
             for k in 1..NO_MASS_FRAMES {
                 self.obs.copy_within(..frame, k * frame);
             }
         }
-        self.record_positions();
-        self.digest = Fnv1a::default();
-        self.digest.add_f32s(&self.obs);
-        Ok(&self.obs)
     }
 
     fn write_obs(&mut self) {
@@ -473,7 +488,7 @@ impl Env {
         let turn = |v: DVec2| DVec2::new(c * v.x + s * v.y, -s * v.x + c * v.y);
         let local = |p: DVec2| turn(p - rp);
         let (vel, omega) = w.robot_velocity();
-        let mut out = [0.0f64; 64];
+        let mut out = [0.0f64; SCENE_OBS_MAX];
         let mut k = 0;
         let mut put = |x: f64| {
             out[k] = x;
@@ -520,9 +535,8 @@ impl Env {
         let no_mass = cfg.observation == ObservationFrame::SceneNoMass;
         match (self.budget, left) {
             _ if no_mass => {
-                for x in
-                    [left.map_or(0.0, |_| 1.0), left.map_or(0.0, |l| 1e-3 * l.max(0.0)), self.last_pushing]
-                {
+                let (on, factor) = self.budget.map_or((0.0, cap), |b| (1.0, ratio(b, self.least)));
+                for x in [on, factor, 1e-3 * self.episode_energy.pushing, self.last_pushing] {
                     put(x);
                 }
             }

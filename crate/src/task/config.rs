@@ -336,10 +336,9 @@ pub enum ObservationFrame {
     /// to go, in the robot's frame: the way to push it that costs least from where it is.
     SceneDescent,
     /// The scene observation with the masses withheld, for a robot that must infer them from how
-    /// a box responds: no mass, no budget ratio (each is over a least energy, which the masses
-    /// set), the budget left in kJ and the last step's pushing energy instead, boxes in the
-    /// scene's order (not lightest first), and the frames of the last few steps
-    /// ([`crate::env`] lists every component).
+    /// a box responds: no mass, nothing over a least energy still needed (the masses set it), the
+    /// energy spent so far and the last step's instead, boxes in the scene's order (not lightest
+    /// first), and the frames of the last few steps ([`crate::env`] lists every component).
     SceneNoMass,
 }
 

@@ -61,7 +61,7 @@ class PushVectorEnv(VectorEnv):
         self._vec = _pushwork.VecEnv(self._cfg, self._cost, int(num_envs), self._threads)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
-        self.single_observation_space = observation_space(self._vec.observation_size)
+        self.single_observation_space = observation_space(self._vec.observation_size, self.task_config["observation"])
         self.single_action_space = spaces.Discrete(4)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)

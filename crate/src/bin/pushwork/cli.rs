@@ -121,7 +121,7 @@ struct TrainArgs {
     /// Keep the learning rate constant (no annealing).
     #[arg(long)]
     no_anneal_lr: bool,
-    /// Observation frame: world (the paper's) or robot.
+    /// Observation frame: world (the paper's), robot, scene, scene-descent or scene-no-mass.
     #[arg(long)]
     observation: Option<String>,
     /// Robot drive: fetch (torque- and power-limited wheels) or servo (holds its speed).
