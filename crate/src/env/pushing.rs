@@ -92,9 +92,10 @@ pub const BUDGET_RATIO_CAP: f64 = 4.0;
 ///   part being 1 with a budget (else 0), the budget over the scene's least energy at the start
 ///   (as `scene`'s: the factor a budget rule of factors draws, which no mass sets; a budget in
 ///   joules is over a least energy the masses set), the pushing energy spent so far (kJ) and
-///   that of the last step (J); boxes come in the scene's order, not lightest first. The frame of this step comes first, then those of the [`NO_MASS_FRAMES`] - 1
-///   steps before (copies of the first at the start), so that the mass of a pushed box shows in
-///   how the robot slows and what each step costs.
+///   that of the last step (J); boxes come in the scene's order, not lightest first. The frame
+///   of this step comes first, then those of the [`NO_MASS_FRAMES`] - 1 steps before (copies of
+///   the first at the start), so that the mass of a pushed box shows in how the robot slows and
+///   what each step costs.
 ///
 /// ## Rewards
 /// The paper's equations ([`RewardRule`]), the terms by name in [`Info`]: friction, R = 10 on
@@ -441,6 +442,15 @@ impl Env {
             for k in 1..NO_MASS_FRAMES {
                 self.obs.copy_within(..frame, k * frame);
             }
+        }
+    }
+
+    /// `scene-no-mass`'s frames, each one step older (the oldest drops out), before a step
+    /// writes its own.
+    fn age_history(&mut self) {
+        if self.cfg.observation == ObservationFrame::SceneNoMass {
+            let frame = self.obs.len() / NO_MASS_FRAMES;
+            self.obs.copy_within(..(NO_MASS_FRAMES - 1) * frame, frame);
         }
     }
 
@@ -796,11 +806,7 @@ impl Env {
 
     /// Phase 4: the observation, the recorder's paths and summary, and the digest.
     fn record(&mut self, r: &Rewarded, success: bool, collided_out: bool, pushed_out: Option<usize>) {
-        if self.cfg.observation == ObservationFrame::SceneNoMass {
-            // Each frame one step older; the oldest drops out.
-            let frame = self.obs.len() / NO_MASS_FRAMES;
-            self.obs.copy_within(..(NO_MASS_FRAMES - 1) * frame, frame);
-        }
+        self.age_history();
         self.write_obs();
         self.record_positions();
         self.digest.add_f32s(&self.obs);
